@@ -1,0 +1,93 @@
+#include "procspace/models/param_spec.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "procspace/models/error.hpp"
+
+namespace procspace {
+
+ParamSpec::ParamSpec(std::vector<Param> params) : params_(std::move(params)) {
+  for (size_t i = 0; i < params_.size(); ++i) {
+    const Param& p = params_[i];
+    if (p.name.empty()) throw ParamError(fmt::format("parameter {} has an empty name", i));
+    if (!(p.min < p.max)) throw ParamError(fmt::format("parameter '{}': min {} is not below max {}", p.name, p.min, p.max));
+    if (!(p.default_value >= p.min && p.default_value <= p.max))
+      throw ParamError(fmt::format("parameter '{}': default {} outside [{}, {}]", p.name, p.default_value, p.min, p.max));
+    if (!index_.emplace(p.name, i).second) throw ParamError(fmt::format("parameter '{}' is defined twice", p.name));
+  }
+}
+
+std::optional<size_t> ParamSpec::find(const std::string& name) const {
+  auto it = index_.find(name);
+  if (it == index_.end()) return std::nullopt;
+  return it->second;
+}
+
+size_t ParamSpec::index_of(const std::string& name) const {
+  auto i = find(name);
+  if (!i) throw ParamError(fmt::format("unknown parameter '{}'", name));
+  return *i;
+}
+
+Params ParamSpec::defaults() const {
+  Params out;
+  out.reserve(params_.size());
+  for (const Param& p : params_) out.push_back(p.default_value);
+  return out;
+}
+
+std::string ParamSpec::hash() const {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a 64
+  auto mix = [&h](const std::string& s) {
+    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+    h = (h ^ 0xff) * 1099511628211ull;
+  };
+  for (const Param& p : params_) {
+    mix(p.name);
+    mix(fmt::format("{:.9g} {:.9g} {:.9g}", p.min, p.max, p.default_value));
+  }
+  return fmt::format("{:016x}", h);
+}
+
+void ParamSpec::validate(const Params& raw) const {
+  if (raw.size() != params_.size())
+    throw ParamError(fmt::format("expected {} parameters, got {}", params_.size(), raw.size()));
+  for (size_t i = 0; i < raw.size(); ++i) {
+    const Param& p = params_[i];
+    if (!std::isfinite(raw[i])) throw ParamError(fmt::format("parameter '{}' is not a finite number", p.name));
+    if (raw[i] < p.min || raw[i] > p.max)
+      throw ParamError(fmt::format("parameter '{}' = {} is outside [{}, {}]", p.name, raw[i], p.min, p.max));
+  }
+}
+
+std::vector<double> ParamSpec::normalize(const Params& raw) const {
+  validate(raw);
+  std::vector<double> unit(raw.size());
+  for (size_t i = 0; i < raw.size(); ++i) unit[i] = (raw[i] - params_[i].min) / (params_[i].max - params_[i].min);
+  return unit;
+}
+
+Params ParamSpec::denormalize(const std::vector<double>& unit) const {
+  if (unit.size() != params_.size())
+    throw ParamError(fmt::format("expected {} normalized parameters, got {}", params_.size(), unit.size()));
+  Params raw(unit.size());
+  for (size_t i = 0; i < unit.size(); ++i) {
+    if (!std::isfinite(unit[i]))
+      throw ParamError(fmt::format("normalized parameter '{}' is not a finite number", params_[i].name));
+    const double t = std::clamp(unit[i], 0.0, 1.0);
+    raw[i] = params_[i].min + t * (params_[i].max - params_[i].min);
+  }
+  return raw;
+}
+
+Params ParamSpec::from_map(const std::map<std::string, double>& values) const {
+  Params raw = defaults();
+  for (const auto& [name, value] : values) raw[index_of(name)] = value;
+  validate(raw);
+  return raw;
+}
+
+}  // namespace procspace

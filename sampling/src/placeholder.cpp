@@ -1,0 +1,2 @@
+// PLACEHOLDER: removed when sampling/ gets its first real source.
+namespace procspace {}

@@ -1,0 +1,2 @@
+// PLACEHOLDER: removed when tests/common gets its first real source.
+namespace procspace {}
