@@ -1,0 +1,130 @@
+#include "procspace/features/shape_context.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+
+#include "procspace/models/error.hpp"
+
+namespace procspace {
+
+void ShapeContextOptions::validate() const {
+  if (points < 2) throw Error(fmt::format("shape context needs at least 2 points, got {}", points));
+  if (radial_bins < 1 || angular_bins < 1)
+    throw Error(fmt::format("shape context bins must be positive, got {} x {}", radial_bins, angular_bins));
+  if (!(inner_radius > 0.0) || !(outer_radius > inner_radius))
+    throw Error(fmt::format("shape context radii must satisfy 0 < inner < outer, got {} and {}", inner_radius,
+                            outer_radius));
+  if (threshold < 1 || threshold > 255)
+    throw Error(fmt::format("shape context threshold must be in [1, 255], got {}", threshold));
+}
+
+std::vector<Eigen::Vector2f> sample_contour_points(const Image& mask, int count, int threshold) {
+  if (mask.channels != 1)
+    throw Error(fmt::format("shape context needs a 1-channel mask, got {} channels", mask.channels));
+  std::vector<Eigen::Vector2f> samples;
+  if (mask.empty() || count <= 0) return samples;
+  const cv::Mat view(mask.height, mask.width, CV_8UC1, const_cast<uint8_t*>(mask.pixels.data()));
+  cv::Mat binary;
+  cv::threshold(view, binary, threshold - 1, 255, cv::THRESH_BINARY);
+  // A one-pixel frame keeps shapes that touch the border closed.
+  cv::copyMakeBorder(binary, binary, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(binary, contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+
+  double total = 0.0;
+  for (const auto& c : contours)
+    for (size_t i = 0; i < c.size(); ++i) total += cv::norm(c[(i + 1) % c.size()] - c[i]);
+  if (!(total > 0.0)) return samples;
+
+  // Arc-length positions (k + 1/2) L / K along the contours taken one after another, each closed.
+  const double step = total / count;
+  double next = 0.5 * step, walked = 0.0;
+  samples.reserve(count);
+  for (const auto& c : contours) {
+    for (size_t i = 0; i < c.size() && static_cast<int>(samples.size()) < count; ++i) {
+      const cv::Point2d a = c[i], b = c[(i + 1) % c.size()];
+      const double length = cv::norm(b - a);
+      while (length > 0.0 && next < walked + length && static_cast<int>(samples.size()) < count) {
+        const cv::Point2d p = a + (b - a) * ((next - walked) / length);
+        samples.emplace_back(static_cast<float>(p.x - 1.0), static_cast<float>(p.y - 1.0));
+        next += step;
+      }
+      walked += length;
+    }
+  }
+  // Rounding can leave the last position just past the end.
+  while (static_cast<int>(samples.size()) < count) samples.push_back(samples.back());
+  return samples;
+}
+
+std::vector<float> point_histograms(const std::vector<Eigen::Vector2f>& points,
+                                    const ShapeContextOptions& options) {
+  options.validate();
+  const size_t n = points.size();
+  const int bins = options.bins();
+  std::vector<float> histograms(n * bins, 0.0f);
+  if (n < 2) return histograms;
+
+  double mean = 0.0;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j) mean += (points[i] - points[j]).norm();
+  mean /= 0.5 * static_cast<double>(n) * static_cast<double>(n - 1);
+  if (!(mean > 0.0)) return histograms;
+
+  const double log_inner = std::log(options.inner_radius),
+               log_span = std::log(options.outer_radius) - log_inner;
+  const double angle_bin = 2.0 * std::numbers::pi / options.angular_bins;
+  for (size_t i = 0; i < n; ++i) {
+    float* row = &histograms[i * bins];
+    int hits = 0;
+    for (size_t j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const Eigen::Vector2d d = (points[j] - points[i]).cast<double>();
+      const double r = d.norm() / mean;
+      if (r >= options.outer_radius) continue;
+      int radial = 0;
+      if (r >= options.inner_radius && options.radial_bins > 1)
+        radial = std::min(options.radial_bins - 1,
+                          1 + static_cast<int>(std::floor((std::log(r) - log_inner) / log_span *
+                                                          (options.radial_bins - 1))));
+      // Angular bin a is centred on 2 pi a / A, so horizontal and vertical pairs sit mid-bin, not on an edge.
+      double theta = std::atan2(-d.y(), d.x()) + 0.5 * angle_bin;
+      if (theta < 0.0) theta += 2.0 * std::numbers::pi;
+      const int angular = static_cast<int>(std::floor(theta / angle_bin)) % options.angular_bins;
+      row[radial * options.angular_bins + angular] += 1.0f;
+      ++hits;
+    }
+    if (hits > 0)
+      for (int b = 0; b < bins; ++b) row[b] /= static_cast<float>(hits);
+  }
+  return histograms;
+}
+
+std::vector<float> shape_context(const Image& mask, const ShapeContextOptions& options) {
+  options.validate();
+  const std::vector<Eigen::Vector2f> points = sample_contour_points(mask, options.points, options.threshold);
+  const std::vector<float> histograms = point_histograms(points, options);
+  const int bins = options.bins();
+  std::vector<float> pooled(bins, 0.0f);
+  if (points.size() < 2) return pooled;
+  for (size_t i = 0; i < points.size(); ++i)
+    for (int b = 0; b < bins; ++b) pooled[b] += histograms[i * bins + b];
+  for (float& v : pooled) v /= static_cast<float>(points.size());
+  return pooled;
+}
+
+float chi_square_distance(const std::vector<float>& a, const std::vector<float>& b) {
+  if (a.size() != b.size())
+    throw Error(fmt::format("chi-square distance of vectors of sizes {} and {}", a.size(), b.size()));
+  double sum = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const double s = double(a[i]) + double(b[i]);
+    if (s > 0.0) sum += (double(a[i]) - double(b[i])) * (double(a[i]) - double(b[i])) / s;
+  }
+  return static_cast<float>(0.5 * sum);
+}
+
+}  // namespace procspace
