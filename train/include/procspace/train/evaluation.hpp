@@ -1,0 +1,57 @@
+// Model selection and evaluation built on train_autoencoder: the greedy search for c (eq. 5), k-fold
+// cross-validation of the denoising modes (Table 1), and reconstruction errors. Torch-free.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "procspace/train/autoencoder.hpp"
+
+namespace procspace::train {
+
+// Reconstruction errors on data, in the bundle's standardized units, with clean inputs.
+struct ReconstructionErrors {
+  double param_mse = 0.0;    // mean over rows and parameter outputs of (t - r)^2
+  double feature_mse = 0.0;  // same over feature outputs (0 for a params-only bundle)
+  double e_total = 0.0;      // eq. 6 with the bundle's c
+  // Objective of the c search: param_mse + feature_mse. Each block is already normalized by its variance
+  // (inputs are standardized per dimension), so c = 0 does not minimize it: features go unreconstructed.
+  double block_sum() const { return param_mse + feature_mse; }
+};
+ReconstructionErrors reconstruction_errors(const Bundle& bundle, const TrainingData& data);
+
+struct CSearchStep {
+  double c = 0.0;
+  double objective = 0.0;  // ReconstructionErrors::block_sum on the validation rows
+  double param_mse = 0.0;
+  double feature_mse = 0.0;
+};
+struct CSearchResult {
+  double best_c = 0.0;
+  std::vector<CSearchStep> steps;  // in the order tried
+};
+struct CSearchOptions {
+  double start = 1.0;   // first candidate
+  double factor = 2.0;  // greedy moves multiply or divide c by this, then by sqrt(factor) to refine
+  int max_steps = 10;   // candidates at most
+  double validation_fraction = 0.2;
+};
+// Greedy search: from `start`, move up or down by `factor` while the objective drops, then try the two
+// sqrt(factor) neighbours of the best. Each candidate trains with `options` (c replaced) on the training
+// rows.
+CSearchResult search_c(const TrainingData& data, const TrainOptions& options,
+                       const CSearchOptions& search = {},
+                       const std::function<void(const CSearchStep&)>& on_step = {});
+
+struct CrossValidationResult {
+  int folds = 0;
+  // Per denoising mode ("features", "params", "both", "none"): mean over folds on the held-out fold.
+  std::vector<std::pair<DenoiseMode, ReconstructionErrors>> modes;
+  // e_total of each mode divided by the params-denoising e_total (Table 1 normalization).
+  std::vector<std::pair<DenoiseMode, double>> normalized;
+  std::string to_json() const;  // {"folds", "raw": {...}, "normalized": {"features", "params": 1.0, ...}}
+};
+// k-fold cross-validation (seeded shuffle) of the four denoising modes, training with `options`.
+CrossValidationResult cross_validate(const TrainingData& data, const TrainOptions& options, int folds,
+                                     const std::function<void(const std::string&)>& log = {});
+
+}  // namespace procspace::train
