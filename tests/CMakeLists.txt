@@ -11,6 +11,7 @@ target_compile_definitions(procspace_test_common PUBLIC
 # One test binary per library folder: tests/<folder>/*_test.cpp -> procspace_<folder>_tests.
 foreach(folder models features sampling train explorer cli)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
+  list(FILTER sources EXCLUDE REGEX "/features/qt_coexistence_test\\.cpp$")  # built alone below, with Qt6
   if(sources AND (TARGET procspace_${folder} OR folder STREQUAL "cli"))
     add_executable(procspace_${folder}_tests ${sources})
     target_link_libraries(procspace_${folder}_tests PRIVATE procspace_test_common GTest::gtest_main
@@ -19,3 +20,13 @@ foreach(folder models features sampling train explorer cli)
                          WORKING_DIRECTORY ${PROJECT_BINARY_DIR} PROPERTIES LABELS ${folder})
   endif()
 endforeach()
+
+# The renderer beside Qt6 Gui/OpenGL, which load glvnd's libOpenGL/libGL (DESIGN.md, last section).
+find_package(Qt6 QUIET COMPONENTS Gui OpenGL)
+if(TARGET procspace_features AND Qt6Gui_FOUND AND Qt6OpenGL_FOUND)
+  add_executable(procspace_features_qt_tests ${CMAKE_CURRENT_SOURCE_DIR}/features/qt_coexistence_test.cpp)
+  target_link_libraries(procspace_features_qt_tests PRIVATE Qt6::Gui Qt6::OpenGL procspace::features
+                        procspace_test_common GTest::gtest_main ${CMAKE_DL_LIBS})
+  gtest_discover_tests(procspace_features_qt_tests DISCOVERY_TIMEOUT 60
+                       WORKING_DIRECTORY ${PROJECT_BINARY_DIR} PROPERTIES LABELS features)
+endif()
