@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
 
 #include "procspace/models/error.hpp"
 #include "procspace/models/geometry.hpp"
@@ -119,6 +122,150 @@ TEST_F(LightFieldRenderTest, ViewCountAndSizeLimits) {
   EXPECT_THROW(light_field_silhouettes(*renderer_, mesh, 11, 64), Error);
   EXPECT_THROW(light_field_silhouettes(*renderer_, mesh, 10, kMaxLightFieldSize + 1), Error);
   EXPECT_THROW(light_field_silhouettes(*renderer_, Mesh{}, 10, 64), Error);
+}
+
+// Golden light fields, f3d style: tests/baselines/<name>.png holds the 10 silhouettes (64 x 64) as a 5 x 2
+// sheet. Each view must match its baseline with IoU >= kGoldenIou, which absorbs boundary pixels that a
+// different Mesa/LLVM rasterizes differently but not a changed shape (one more rod, a moved handle). On a
+// mismatch the actual sheet is written to <build>/tests/baselines-actual/<name>.png for a human to compare;
+// PROCSPACE_UPDATE_BASELINES=1 rewrites the baselines instead (then review them with git diff).
+constexpr double kGoldenIou = 0.98;
+constexpr int kGoldenSize = 64, kGoldenColumns = 5;
+
+Image sheet_of(const std::vector<Image>& masks) {
+  const int rows = (static_cast<int>(masks.size()) + kGoldenColumns - 1) / kGoldenColumns;
+  Image sheet(kGoldenColumns * kGoldenSize, rows * kGoldenSize, 1);
+  for (size_t i = 0; i < masks.size(); ++i)
+    for (int y = 0; y < kGoldenSize; ++y)
+      for (int x = 0; x < kGoldenSize; ++x)
+        sheet.at(static_cast<int>(i % kGoldenColumns) * kGoldenSize + x,
+                 static_cast<int>(i / kGoldenColumns) * kGoldenSize + y) = masks[i].at(x, y);
+  return sheet;
+}
+
+double tile_iou(const Image& a, const Image& b, int tile) {
+  size_t both = 0, either = 0;
+  const int x0 = (tile % kGoldenColumns) * kGoldenSize, y0 = (tile / kGoldenColumns) * kGoldenSize;
+  for (int y = y0; y < y0 + kGoldenSize; ++y)
+    for (int x = x0; x < x0 + kGoldenSize; ++x) {
+      both += a.at(x, y) && b.at(x, y);
+      either += a.at(x, y) || b.at(x, y);
+    }
+  return either == 0 ? 1.0 : static_cast<double>(both) / static_cast<double>(either);
+}
+
+void expect_matches_baseline(Renderer& renderer, const Mesh& mesh, const std::string& name) {
+  const Image actual = sheet_of(light_field_silhouettes(renderer, mesh, kLightFieldViews, kGoldenSize));
+  const std::string baseline = std::string(PROCSPACE_SOURCE_DIR) + "/tests/baselines/" + name + ".png";
+  if (std::getenv("PROCSPACE_UPDATE_BASELINES") != nullptr) {
+    write_png(actual, baseline);
+    GTEST_SKIP() << "rewrote " << baseline;
+  }
+  const std::filesystem::path actual_dir =
+      std::filesystem::path(PROCSPACE_BINARY_DIR) / "tests" / "baselines-actual";
+  const std::string actual_path = (actual_dir / (name + ".png")).string();
+  const auto write_actual = [&] {
+    std::filesystem::create_directories(actual_dir);
+    write_png(actual, actual_path);
+  };
+  if (!std::filesystem::exists(baseline)) {
+    write_actual();
+    FAIL() << "no baseline " << baseline << "; the render is in " << actual_path;
+  }
+  const Image expected = read_png(baseline);
+  ASSERT_EQ(expected.channels, 1) << baseline;
+  ASSERT_EQ(expected.width, actual.width) << baseline;
+  ASSERT_EQ(expected.height, actual.height) << baseline;
+  bool matches = true;
+  for (int view = 0; view < kLightFieldViews; ++view) {
+    const double iou = tile_iou(expected, actual, view);
+    EXPECT_GE(iou, kGoldenIou) << name << " view " << view;
+    matches &= iou >= kGoldenIou;
+  }
+  if (!matches) {
+    write_actual();
+    ADD_FAILURE() << "silhouettes differ from " << baseline << "; the render is in " << actual_path;
+  }
+}
+
+// A vase built from geometry.hpp: a lofted body with a flared lip, two curved handles and a square foot.
+Mesh geometry_vase() {
+  Mesh m;
+  std::vector<std::vector<Eigen::Vector3f>> sections;
+  const float radii[] = {0.25f, 0.38f, 0.45f, 0.42f, 0.3f, 0.18f, 0.16f, 0.22f};
+  for (int i = 0; i < 8; ++i) {
+    std::vector<Eigen::Vector3f> ring;
+    for (int j = 0; j < 24; ++j) {
+      const float a = 2.0f * static_cast<float>(M_PI) * static_cast<float>(j) / 24.0f;
+      ring.emplace_back(radii[i] * std::cos(a), 0.2f * static_cast<float>(i), -radii[i] * std::sin(a));
+    }
+    sections.push_back(ring);
+  }
+  add_loft(sections, Part::kBody, m, true, false);
+  for (float side : {-1.0f, 1.0f}) {
+    std::vector<Ring> handle;
+    for (int i = 0; i <= 8; ++i) {
+      const float t = static_cast<float>(M_PI) * static_cast<float>(i) / 8.0f;
+      const Eigen::Vector3f center(side * (0.3f + 0.25f * std::sin(t)), 0.95f + 0.3f * std::cos(t), 0.0f);
+      const Eigen::Vector3f tangent(side * std::cos(t), -std::sin(t), 0.0f);
+      const auto [u, v] = perpendicular_frame(tangent.normalized());
+      handle.push_back(Ring{center, u, v, 0.04f, 0.04f});
+    }
+    add_tube(handle, 8, Part::kHandle, m);
+  }
+  add_hexahedron(
+      {Eigen::Vector3f(-0.3f, -0.1f, 0.3f), {-0.3f, -0.1f, -0.3f}, {0.3f, -0.1f, -0.3f}, {0.3f, -0.1f, 0.3f}},
+      {Eigen::Vector3f(-0.3f, 0, 0.3f), {-0.3f, 0, -0.3f}, {0.3f, 0, -0.3f}, {0.3f, 0, 0.3f}}, Part::kBase,
+      m);
+  return m;
+}
+
+// A small tree built from geometry.hpp: a trunk, four branches at different headings and leaf quads.
+Mesh geometry_tree() {
+  Mesh m;
+  add_tube({Ring{Eigen::Vector3f(0, 0, 0), Eigen::Vector3f::UnitX(), -Eigen::Vector3f::UnitZ(), 0.12f, 0.12f},
+            Ring{Eigen::Vector3f(0.05f, 1.2f, 0), Eigen::Vector3f::UnitX(), -Eigen::Vector3f::UnitZ(), 0.07f,
+                 0.07f}},
+           12, Part::kBark, m);
+  for (int b = 0; b < 4; ++b) {
+    const float heading = 1.3f * static_cast<float>(b), height = 0.5f + 0.2f * static_cast<float>(b);
+    const Eigen::Vector3f start(0.02f, height, 0.0f);
+    const Eigen::Vector3f dir = Eigen::Vector3f(std::cos(heading), 0.8f, std::sin(heading)).normalized();
+    const Eigen::Vector3f end = start + (0.8f - 0.1f * static_cast<float>(b)) * dir;
+    const auto [u, v] = perpendicular_frame(dir);
+    add_tube({Ring{start, u, v, 0.05f, 0.05f}, Ring{end, u, v, 0.02f, 0.02f}}, 8, Part::kBark, m);
+    for (int l = 0; l < 3; ++l) {
+      const Eigen::Vector3f c =
+          end + 0.12f * static_cast<float>(l) * Eigen::Vector3f(std::sin(heading), 0.3f, -std::cos(heading));
+      const Eigen::Vector3f s = 0.12f * u, t = 0.2f * dir;
+      add_quad(c - s, c + s, c + s + t, c - s + t, Part::kLeaf, m);
+    }
+  }
+  return m;
+}
+
+TEST_F(LightFieldRenderTest, GoldenGeometryVase) {
+  expect_matches_baseline(*renderer_, geometry_vase(), "light_field_geometry_vase");
+}
+
+TEST_F(LightFieldRenderTest, GoldenGeometryTree) {
+  expect_matches_baseline(*renderer_, geometry_tree(), "light_field_geometry_tree");
+}
+
+TEST_F(LightFieldRenderTest, GoldenMetricSeparatesShapes) {
+  Mesh wider = geometry_vase();
+  for (Eigen::Vector3f& p : wider.positions) p.x() *= 1.15f;  // a 15% wider vase must fail the comparison
+  const Image vase =
+      sheet_of(light_field_silhouettes(*renderer_, geometry_vase(), kLightFieldViews, kGoldenSize));
+  const Image other = sheet_of(light_field_silhouettes(*renderer_, wider, kLightFieldViews, kGoldenSize));
+  const Image tree =
+      sheet_of(light_field_silhouettes(*renderer_, geometry_tree(), kLightFieldViews, kGoldenSize));
+  int failing = 0;
+  for (int view = 0; view < kLightFieldViews; ++view) {
+    EXPECT_LT(tile_iou(vase, tree, view), 0.5) << view;
+    failing += tile_iou(vase, other, view) < kGoldenIou;
+  }
+  EXPECT_GE(failing, 5);
 }
 
 }  // namespace
