@@ -1,0 +1,65 @@
+// Landmarks per model in a SQLite database file (Talton et al. 2008 §7 keep theirs in SQLite): seeded from
+// the model presets, every write in a transaction, every row validated against the model's spec when loaded.
+#pragma once
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "procspace/models/procedural_model.hpp"
+
+struct sqlite3;
+
+namespace procspace::kde {
+
+enum class LandmarkSource { kPreset, kUser, kTransient };
+const char* to_string(LandmarkSource source);  // "preset", "user", "transient"
+
+struct StoredLandmark {
+  int64_t id = 0;
+  std::string model;
+  std::string spec_hash;
+  Params raw;  // raw values in spec order
+  LandmarkSource source = LandmarkSource::kUser;
+  std::string name;  // preset name, or empty
+  int64_t created_unix = 0;
+};
+
+inline constexpr int kLandmarkStoreVersion = 1;
+
+class LandmarkStore {
+ public:
+  // Opens or creates the database. Throws IoError if it cannot be opened, FormatError if it is not a landmark
+  // store of a known version.
+  explicit LandmarkStore(const std::string& path);
+  ~LandmarkStore();
+  LandmarkStore(const LandmarkStore&) = delete;
+  LandmarkStore& operator=(const LandmarkStore&) = delete;
+
+  // Validates raw against model.spec() (ParamError names the parameter) and inserts it; returns the row id.
+  int64_t add(const ProceduralModel& model, const Params& raw, LandmarkSource source,
+              const std::string& name = "");
+  // All or nothing: one transaction; if any row fails validation nothing is written.
+  std::vector<int64_t> add_all(const ProceduralModel& model, const std::vector<Params>& raws,
+                               LandmarkSource source);
+  // Inserts the presets of the model not yet stored (by name, for the current spec hash); returns how many.
+  size_t seed_presets(const ProceduralModel& model);
+  // Rows of the model, oldest first. Throws FormatError naming the row for a spec hash mismatch, a wrong
+  // parameter count, a NaN or malformed value, or an unknown source; ParamError naming the row when a value
+  // is out of range.
+  std::vector<StoredLandmark> list(const ProceduralModel& model) const;
+  // The listed rows normalized with model.spec(), N by d, ready for KernelDensity.
+  Eigen::MatrixXd normalized(const ProceduralModel& model) const;
+  // Throws ParamError if no row has this id.
+  void remove(int64_t id);
+  size_t count(const std::string& model) const;
+
+ private:
+  sqlite3* db_ = nullptr;
+  std::string path_;
+  void exec(const std::string& sql) const;
+  int64_t insert(const ProceduralModel& model, const Params& raw, LandmarkSource source,
+                 const std::string& name);
+};
+
+}  // namespace procspace::kde

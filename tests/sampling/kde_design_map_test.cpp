@@ -1,0 +1,126 @@
+// The Qt-free design-space map (Talton et al. 2008 §5, 2009 §4).
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <memory>
+
+#include "procspace/sampling/kde/design_map.hpp"
+
+namespace procspace::kde {
+namespace {
+
+std::shared_ptr<const KernelDensity> clustered(int per_cluster, int d, uint64_t seed) {
+  Rng rng(seed);
+  Eigen::MatrixXd x(3 * per_cluster, d);
+  for (int c = 0; c < 3; ++c)
+    for (int i = 0; i < per_cluster; ++i)
+      for (int s = 0; s < d; ++s)
+        x(c * per_cluster + i, s) =
+            std::clamp((s % 3 == c ? 0.8 : 0.2) + 0.03 * standard_normal(rng), 0.0, 1.0);
+  return std::make_shared<const KernelDensity>(x, KdeOptions{});
+}
+
+TEST(KdeDesignMap, ManifoldInterpolatesLandmarks) {
+  const DesignMap map(clustered(10, 6, 1));
+  for (size_t i = 0; i < map.permanent_count(); ++i) {
+    const MapLandmark& l = map.landmarks()[i];
+    EXPECT_TRUE(map.manifold(l.position).isApprox(l.params, 1e-12));
+    EXPECT_LT((map.manifold(l.position + Eigen::Vector2d(1e-7, 0.0)) - l.params).norm(), 1e-4);  // continuous
+  }
+  // Between landmarks M is a convex combination: inside [0,1]^d.
+  const Eigen::VectorXd m = map.manifold(Eigen::Vector2d(0.01, -0.02));
+  EXPECT_TRUE((m.array() >= 0.0).all() && (m.array() <= 1.0).all());
+}
+
+TEST(KdeDesignMap, ProjectionIsOntoOrthonormalDominantPlane) {
+  const DesignMap map(clustered(10, 6, 2));
+  const auto& p = map.plane();
+  EXPECT_NEAR((p.transpose() * p - Eigen::Matrix2d::Identity()).norm(), 0.0, 1e-10);
+  const Eigen::VectorXd mean = map.density().landmarks().colwise().mean().transpose();
+  EXPECT_NEAR(map.project(mean).norm(), 0.0, 1e-12);
+}
+
+TEST(KdeDesignMap, KCenterPicksSpreadPoints) {
+  const DesignMap map(clustered(10, 6, 3));
+  const std::vector<size_t> o = map.overview(3);
+  ASSERT_EQ(o.size(), 3u);
+  std::vector<bool> cluster_seen(3, false);
+  for (size_t i : o) cluster_seen[i / 10] = true;
+  EXPECT_TRUE(cluster_seen[0] && cluster_seen[1] && cluster_seen[2]);
+  // 2-approximation of the k-center radius, checked against brute force on a small set.
+  Rng rng(4);
+  Eigen::MatrixXd x(12, 2);
+  for (int i = 0; i < 12; ++i) x.row(i) << uniform01(rng), uniform01(rng);
+  auto radius = [&](const std::vector<size_t>& c) {
+    double r = 0.0;
+    for (int i = 0; i < 12; ++i) {
+      double best = 1e9;
+      for (size_t j : c) best = std::min(best, (x.row(i) - x.row(static_cast<Eigen::Index>(j))).norm());
+      r = std::max(r, best);
+    }
+    return r;
+  };
+  double optimum = 1e9;
+  for (size_t a = 0; a < 12; ++a)
+    for (size_t b = a + 1; b < 12; ++b)
+      for (size_t c = b + 1; c < 12; ++c) optimum = std::min(optimum, radius({a, b, c}));
+  EXPECT_LE(radius(greedy_k_center(x, 3)), 2.0 * optimum + 1e-12);
+}
+
+TEST(KdeDesignMap, IconsNeverOverlapAndStayInView) {
+  MapOptions o;
+  o.target_icons = 20;
+  o.icon_px = 80;
+  DesignMap map(clustered(30, 8, 5), o);
+  const Viewport vp{800, 600};
+  for (double zoom : {1.0, 2.0, 4.0}) {
+    const Eigen::Vector2d centre = map.landmarks()[0].position;
+    const std::vector<MapIcon> icons = map.visible_icons(centre, zoom, vp);
+    EXPECT_LE(icons.size(), o.target_icons);
+    EXPECT_FALSE(icons.empty());
+    const MapRegion r = map.visible_region(centre, zoom, vp);
+    for (size_t a = 0; a < icons.size(); ++a) {
+      EXPECT_TRUE(r.contains(icons[a].position));
+      for (size_t b = a + 1; b < icons.size(); ++b)
+        EXPECT_GE((icons[a].screen - icons[b].screen).cwiseAbs().maxCoeff(), o.icon_px - 1e-9);
+    }
+  }
+}
+
+TEST(KdeDesignMap, RefinementAddsSessionLandmarksThatStay) {
+  MapOptions o;
+  o.refine_threshold = 6;
+  DesignMap map(clustered(10, 6, 6), o);
+  const Viewport vp{800, 600};
+  const size_t before = map.landmarks().size();
+  // Zoomed far into an empty spot: refinement must add transient landmarks there.
+  const Eigen::Vector2d empty_spot(5.0, 5.0);
+  const std::vector<MapIcon> first = map.visible_icons(empty_spot, 8.0, vp);
+  EXPECT_GT(map.landmarks().size(), before);
+  EXPECT_FALSE(first.empty());
+  for (const MapIcon& i : first) {
+    EXPECT_TRUE(i.transient);
+    EXPECT_TRUE((i.params.array() >= 0.0).all() && (i.params.array() <= 1.0).all());
+  }
+  // Returning to the view shows the same icons and adds nothing (once placed, an icon stays).
+  const size_t after = map.landmarks().size();
+  const std::vector<MapIcon> second = map.visible_icons(empty_spot, 8.0, vp);
+  EXPECT_EQ(map.landmarks().size(), after);
+  ASSERT_EQ(second.size(), first.size());
+  for (size_t i = 0; i < first.size(); ++i) EXPECT_EQ(first[i].landmark, second[i].landmark);
+}
+
+TEST(KdeDesignMap, LandmarksComeFirstAndScreenMappingRoundTrips) {
+  DesignMap map(clustered(10, 6, 7));
+  const Viewport vp{640, 480};
+  const Eigen::Vector2d c(0.0, 0.0);
+  const std::vector<MapIcon> icons = map.visible_icons(c, 1.0, vp);
+  ASSERT_FALSE(icons.empty());
+  EXPECT_FALSE(icons.front().transient);
+  const Eigen::Vector2d y(0.05, -0.03);
+  EXPECT_TRUE(map.from_screen(map.to_screen(y, c, 1.5, vp), c, 1.5, vp).isApprox(y, 1e-12));
+}
+
+}  // namespace
+}  // namespace procspace::kde
