@@ -52,10 +52,10 @@ constexpr Entry kEntries[] = {
 
     {"rim.height", 0.002, 0.06, 0.015, "height of the lip above the wall"},
     {"rim.thickness", 0.0, 0.04, 0.006, "outward thickening of the lip"},
-    {"rim.flare", 0.0, 0.15, 0.02, "outward flare of the lip edge"},
-    {"rim.wave_amplitude", 0.0, 0.06, 0.0, "height of waves along the rim"},
+    {"rim.flare", 0.0, 0.1, 0.02, "outward flare of the lip edge"},
+    {"rim.wave_amplitude", 0.0, 0.04, 0.0, "height of waves along the rim"},
     {"rim.wave_count", 2.0, 12.0, 6.0, "number of rim waves (fractions blend two counts)"},
-    {"rim.spout", 0.0, 0.3, 0.0, "outward pull of the lip opposite the first handle, fraction of the radius"},
+    {"rim.spout", 0.0, 0.3, 0.0, "outward pull and lift of the lip opposite the first handle (a spout)"},
 
     {"panels.count", 0.0, 8.0, 0.0, "trapezoid panels per row (a fraction grows the last one in)"},
     {"panels.rows", 1.0, 2.0, 1.0, "rows of panels (a fraction grows the second row in)"},
@@ -83,7 +83,7 @@ constexpr Entry kEntries[] = {
     {"rods.ring_thickness", 0.0, 0.02, 0.0, "radius of the hoops joining the rod ends (0 = none)"},
 
     {"base.depth", 0.0, 3.0, 1.0, "recursion depth of the fractal base (a fraction grows the next level in)"},
-    {"base.width", 0.05, 0.6, 0.2, "half-width of the base plate"},
+    {"base.width", 0.05, 0.4, 0.2, "half-width of the base plate"},
     {"base.height", 0.005, 0.08, 0.02, "height of the base plate"},
     {"base.scale_ratio", 0.3, 0.95, 0.6, "size of a child block, fraction of its subdivision cell"},
     {"base.height_ratio", 0.3, 1.5, 0.8, "height of a child block over its parent's"},
@@ -100,11 +100,11 @@ constexpr Entry kEntries[] = {
     {"handles.thickness", 0.005, 0.04, 0.015, "handle cross-section radius, in the handle's plane"},
     {"handles.width", 0.5, 3.0, 1.0, "handle cross-section width over thickness (strap handles > 1)"},
     {"handles.droop", -0.5, 0.5, 0.0, "vertical shift of the handle's bulge, fraction of its span"},
-    {"handles.bail_thickness", 0.0, 0.025, 0.0, "radius of the bail arching over the top (0 = none)"},
+    {"handles.bail_thickness", 0.0, 0.025, 0.0, "radius of the bail arching over the top (none below 0.01)"},
     {"handles.bail_height", 0.05, 0.5, 0.25, "height of the bail above the top"},
     {"handles.bail_angle", 0.0, kPi, 0.0, "direction of the bail's plane about +Y (radians)"},
 
-    {"lid.size", 0.0, 1.2, 0.0, "lid size relative to the rim (0 = no lid)"},
+    {"lid.size", 0.0, 1.2, 0.0, "lid size relative to the rim (none below 0.5)"},
     {"lid.height", 0.02, 0.4, 0.12, "lid height at size 1"},
     {"lid.dome", 0.0, 1.0, 1.0, "lid shape from cone (0) to dome (1)"},
     {"lid.knob", 0.0, 0.06, 0.02, "radius of the knob on the lid at size 1"},
@@ -225,15 +225,13 @@ class Body {
     const float n0 = std::floor(sides_), f = sides_ - n0, n1 = std::min(n0 + 1.0f, 8.0f);
     const float polygon = (1.0f - f) * polygon_radius(phi, n0) + f * polygon_radius(phi, n1);
     const float flutes = 1.0f + rib_depth_ * blended_cos(rib_count_, phi);
-    const float d = std::remainder(theta - kPiF, 2.0f * kPiF);
-    const float spout =
-        1.0f + spout_ * std::exp(-d * d / (2.0f * 0.35f * 0.35f)) * smoothstep(0.75f, 1.0f, tc);
-    return profile(tc) * lerp(1.0f, polygon, polygonality_) * flutes * spout;
+    return profile(tc) * lerp(1.0f, polygon, polygonality_) * flutes * (1.0f + spout(theta, tc));
   }
 
   // Height of the wall at angle theta and height fraction t (t may exceed 1 above the rim).
   float y(float theta, float t) const {
-    return y0_ + t * height_ + wave_amplitude_ * blended_cos(wave_count_, theta) * smoothstep(0.6f, 1.0f, t);
+    return y0_ + t * height_ + wave_amplitude_ * blended_cos(wave_count_, theta) * smoothstep(0.6f, 1.0f, t) +
+           0.25f * height_ * spout(theta, t);
   }
 
   Vector3f point(float theta, float r, float y) const {
@@ -250,6 +248,12 @@ class Body {
   }
 
  private:
+  // Relative outward pull of the spout, a bump around theta = pi near the top.
+  float spout(float theta, float t) const {
+    const float d = std::remainder(theta - kPiF, 2.0f * kPiF);
+    return spout_ * std::exp(-d * d / (2.0f * 0.35f * 0.35f)) * smoothstep(0.75f, 1.0f, t);
+  }
+
   // Regular n-gon with unit circumradius and a vertex at phi = 0.
   static float polygon_radius(float phi, float n) {
     const float sector = 2.0f * kPiF / n;
@@ -301,7 +305,7 @@ void add_body(const Body& body, const Rim& rim, float floor_thickness, Mesh& out
 
 // Returns the lid's top height (the rim top when there is no lid).
 float add_lid(const Body& body, const Rim& rim, const Values& v, Mesh& out) {
-  const float size = v[at("lid.size")], dome = v[at("lid.dome")];
+  const float size = v[at("lid.size")] * smoothstep(0.5f, 0.8f, v[at("lid.size")]), dome = v[at("lid.dome")];
   const float h = size * v[at("lid.height")], knob = size * v[at("lid.knob")];
   const float y_base = rim.top(body) + v[at("lid.lift")];
   // (radius factor, height fraction of h) per ring; the knob rings follow.
@@ -455,13 +459,13 @@ void add_handles(const Body& body, const Values& v, Mesh& out) {
 
 // A bail arching over the top between two points of the rim, opposite each other.
 void add_bail(const Body& body, const Rim& rim, float top, const Values& v, Mesh& out) {
-  const float thickness = v[at("handles.bail_thickness")], psi = v[at("handles.bail_angle")];
+  const float presence = smoothstep(0.01f, 0.014f, v[at("handles.bail_thickness")]);
+  const float thickness = presence * v[at("handles.bail_thickness")], psi = v[at("handles.bail_angle")];
   const float t = 0.9f, stand_off = thickness + rim.thickness;
   const Vector3f a = body.surface(psi, t) + body.outward(psi) * stand_off;
   const Vector3f b = body.surface(psi + kPiF, t) + body.outward(psi + kPiF) * stand_off;
   // A Bezier with both inner controls raised by d peaks at 0.75 d; a thin bail shrinks onto the rim chord.
-  const float rise = smoothstep(0.0f, 0.004f, thickness) *
-                     (top + v[at("handles.bail_height")] - 0.5f * (a.y() + b.y())) / 0.75f;
+  const float rise = presence * (top + v[at("handles.bail_height")] - 0.5f * (a.y() + b.y())) / 0.75f;
   const Vector3f up = Vector3f::UnitY() * rise;
   const Vector3f normal = unit_or(Vector3f::UnitY().cross(b - a), Vector3f::UnitZ());
   add_curved_tube({a, a + up, b + up, b}, normal, thickness, thickness, kBailRings, kBailSides, Part::kHandle,
@@ -673,7 +677,7 @@ class ContainersModel : public ProceduralModel {
           {"rods.follow", 0.0},
           {"rods.ring_thickness", 0.012},
           {"handles.count", 0.0},
-          {"handles.bail_thickness", 0.01},
+          {"handles.bail_thickness", 0.014},
           {"handles.bail_height", 0.12},
           {"lid.size", 1.05},
           {"lid.height", 0.22},
@@ -706,25 +710,13 @@ class ContainersModel : public ProceduralModel {
           {"base.height", 0.01}}},
         {"amphora",
          "amphora: slim belly, narrow neck, two tall handles, pointed fractal foot",
-         {{"body.height", 0.8},
-          {"body.radius_bottom", 0.06},
-          {"body.radius_lower", 0.2},
-          {"body.radius_middle", 0.25},
-          {"body.radius_upper", 0.1},
-          {"body.radius_top", 0.09},
-          {"body.belly_height", 0.45},
-          {"rim.flare", 0.04},
-          {"handles.count", 2.0},
-          {"handles.bottom", 0.6},
-          {"handles.span", 0.38},
-          {"handles.reach", 0.12},
-          {"handles.thickness", 0.012},
-          {"handles.width", 1.8},
-          {"base.depth", 2.0},
-          {"base.width", 0.07},
-          {"base.height", 0.03},
-          {"base.taper", 0.8},
-          {"base.spike", 1.0}}},
+         {{"body.height", 0.8},         {"body.radius_bottom", 0.06}, {"body.radius_lower", 0.2},
+          {"body.radius_middle", 0.25}, {"body.radius_upper", 0.1},   {"body.radius_top", 0.09},
+          {"body.belly_height", 0.45},  {"rim.flare", 0.04},          {"handles.count", 2.0},
+          {"handles.bottom", 0.6},      {"handles.span", 0.38},       {"handles.reach", 0.12},
+          {"handles.thickness", 0.012}, {"handles.width", 1.8},       {"base.depth", 2.0},
+          {"base.width", 0.09},         {"base.height", 0.03},        {"base.taper", 0.85},
+          {"base.scale_ratio", 0.85},   {"base.height_ratio", 0.7},   {"base.spike", 0.4}}},
         {"pitcher",
          "pitcher with a spout and one strap handle",
          {{"body.height", 0.7},
@@ -751,8 +743,8 @@ class ContainersModel : public ProceduralModel {
           {"body.bottom_round", 0.0},   {"panels.count", 6.0},        {"panels.phase", 0.5},
           {"panels.width", 0.7},        {"panels.taper", 1.3},        {"panels.height", 0.6},
           {"panels.depth", 0.01},       {"handles.count", 0.0},       {"base.depth", 3.0},
-          {"base.width", 0.25},         {"base.height", 0.04},        {"base.scale_ratio", 0.8},
-          {"base.height_ratio", 0.6},   {"base.spike", 0.8}}},
+          {"base.width", 0.3},          {"base.height", 0.04},        {"base.scale_ratio", 0.8},
+          {"base.height_ratio", 0.9},   {"base.spike", 0.8}}},
     };
   }
 
