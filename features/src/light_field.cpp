@@ -46,11 +46,7 @@ std::vector<Image> light_field_silhouettes(Renderer& renderer, const Mesh& mesh,
     throw Error(fmt::format("light field view count {} is outside 1..{}", views, kLightFieldViews));
   if (size < 1 || size > kMaxLightFieldSize)
     throw Error(fmt::format("light field silhouette size {} is outside 1..{}", size, kMaxLightFieldSize));
-  std::vector<Image> silhouettes;
-  silhouettes.reserve(views);
-  for (int v = 0; v < views; ++v)
-    silhouettes.push_back(renderer.silhouette(mesh, light_field_views()[v], size));
-  return silhouettes;
+  return renderer.silhouettes(mesh, {light_field_views().begin(), light_field_views().begin() + views}, size);
 }
 
 }  // namespace procspace

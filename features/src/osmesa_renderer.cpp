@@ -1,6 +1,7 @@
 // Renderer on OSMesa (Mesa llvmpipe), legacy fixed-function pipeline with client-side vertex arrays.
 // No gl* symbol is called directly: when glvnd's libGL/libOpenGL is in the process (Qt), those symbols
 // bind to glvnd and silently do nothing (DESIGN.md), so every entry point comes from OSMesaGetProcAddress.
+#define GL_GLEXT_PROTOTYPES  // declarations only, for decltype below; nothing links to them
 #include <GL/osmesa.h>
 #include <fmt/format.h>
 
@@ -21,10 +22,12 @@ static_assert(sizeof(Eigen::Vector3i) == 3 * sizeof(GLuint), "triangles are pass
 
 #define PROCSPACE_GL_FUNCTIONS(X)                                                                       \
   X(Clear)                                                                                              \
-  X(ClearColor) X(ColorMaterial) X(Color3f) X(Disable) X(DisableClientState) X(DrawElements) X(Enable)  \
+  X(ClearColor)                                                                                         \
+  X(ColorMaterial) X(Color3f) X(Disable) X(DisableClientState) X(DrawElements) X(Enable)                \
       X(EnableClientState) X(Finish) X(GetError) X(GetString) X(LightModelfv) X(LightModeli) X(Lightfv) \
           X(LoadIdentity) X(LoadMatrixf) X(Materialf) X(Materialfv) X(MatrixMode) X(NormalPointer)      \
-              X(ShadeModel) X(VertexPointer) X(Viewport)
+              X(ShadeModel) X(VertexPointer) X(Viewport) X(GenBuffers) X(BindBuffer) X(BufferData)      \
+                  X(DeleteBuffers)
 
 // Function pointers of the current OSMesa context's GL; decltype only names gl.h's prototypes.
 struct GlFunctions {
@@ -76,6 +79,7 @@ class OsMesaRenderer final : public Renderer {
     try {
       bind(1, 1);
       gl_.load();
+      gl_.GenBuffers(2, buffers_.data());
     } catch (...) {
       OSMesaDestroyContext(context_);
       throw;
@@ -88,7 +92,9 @@ class OsMesaRenderer final : public Renderer {
   }
 
   ~OsMesaRenderer() override {
-    if (OSMesaGetCurrentContext() == context_) OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
+    if (OSMesaMakeCurrent(context_, buffer_.data(), GL_UNSIGNED_BYTE, bound_width_, bound_height_))
+      gl_.DeleteBuffers(2, buffers_.data());
+    OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
     OSMesaDestroyContext(context_);
   }
 
@@ -96,24 +102,47 @@ class OsMesaRenderer final : public Renderer {
   OsMesaRenderer& operator=(const OsMesaRenderer&) = delete;
 
   Image silhouette(const Mesh& mesh, const View& view, int size) override {
+    return std::move(silhouettes(mesh, {view}, size).front());
+  }
+
+  // The mesh is validated and uploaded to buffer objects once, then drawn once per view.
+  std::vector<Image> silhouettes(const Mesh& mesh, const std::vector<View>& views, int size) override {
     render::check_size(size, size, "silhouette");
     const render::BoundingSphere sphere = render::bounding_sphere(mesh);
-    View ortho = view;
-    ortho.orthographic = true;
-    const render::Camera camera = render::fit_camera(ortho, sphere, size, size, 1.0f);
+    std::vector<render::Camera> cameras;
+    for (View view : views) {
+      view.orthographic = true;
+      cameras.push_back(render::fit_camera(view, sphere, size, size, 1.0f));
+    }
     bind(size, size);
-    begin_frame(camera, 0.0f);
-    gl_.Disable(GL_DEPTH_TEST);
-    gl_.Disable(GL_LIGHTING);
-    gl_.DisableClientState(GL_NORMAL_ARRAY);
-    gl_.Color3f(1.0f, 1.0f, 1.0f);
-    gl_.VertexPointer(3, GL_FLOAT, 0, mesh.positions.data());
-    gl_.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * mesh.triangle_count()), GL_UNSIGNED_INT,
-                     mesh.triangles.data());
+    gl_.BindBuffer(GL_ARRAY_BUFFER, buffers_[0]);
+    gl_.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(sizeof(Eigen::Vector3f) * mesh.vertex_count()),
+                   mesh.positions.data(), GL_STREAM_DRAW);
+    gl_.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers_[1]);
+    gl_.BufferData(GL_ELEMENT_ARRAY_BUFFER,
+                   static_cast<GLsizeiptr>(sizeof(Eigen::Vector3i) * mesh.triangle_count()),
+                   mesh.triangles.data(), GL_STREAM_DRAW);
+    std::vector<Image> masks;
+    for (const render::Camera& camera : cameras) {
+      begin_frame(camera, 0.0f);
+      gl_.Disable(GL_DEPTH_TEST);
+      gl_.Disable(GL_LIGHTING);
+      gl_.DisableClientState(GL_NORMAL_ARRAY);
+      gl_.Color3f(1.0f, 1.0f, 1.0f);
+      gl_.VertexPointer(3, GL_FLOAT, 0, nullptr);  // offset 0 in the bound array buffer
+      gl_.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * mesh.triangle_count()), GL_UNSIGNED_INT,
+                       nullptr);
+      end_frame("silhouette");
+      Image& mask = masks.emplace_back(size, size, 1);
+      for (size_t i = 0; i < mask.pixels.size(); ++i) mask.pixels[i] = buffer_[4 * i] >= 128 ? 255 : 0;
+    }
+    // Release the storage and leave client-side arrays for shaded().
+    gl_.BufferData(GL_ARRAY_BUFFER, 0, nullptr, GL_STREAM_DRAW);
+    gl_.BufferData(GL_ELEMENT_ARRAY_BUFFER, 0, nullptr, GL_STREAM_DRAW);
+    gl_.BindBuffer(GL_ARRAY_BUFFER, 0);
+    gl_.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
     end_frame("silhouette");
-    Image mask(size, size, 1);
-    for (size_t i = 0; i < mask.pixels.size(); ++i) mask.pixels[i] = buffer_[4 * i] >= 128 ? 255 : 0;
-    return mask;
+    return masks;
   }
 
   Image shaded(const Mesh& mesh, const View& view, int width, int height) override {
@@ -235,6 +264,7 @@ class OsMesaRenderer final : public Renderer {
   GlFunctions gl_;
   std::vector<uint8_t> buffer_;  // RGBA colour buffer the context renders into
   int bound_width_ = 0, bound_height_ = 0;
+  std::array<GLuint, 2> buffers_{};  // vertex and index buffer objects for silhouettes
   std::array<std::vector<GLuint>, kPartCount> part_indices_;
   std::array<uint8_t, 256> srgb_lut_{};
   uint8_t background_ = 0;  // linear clear value that maps to kShadedBackground

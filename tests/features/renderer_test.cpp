@@ -204,6 +204,22 @@ TEST_F(RendererTest, SilhouettesAreDeterministic) {
   EXPECT_EQ(first.pixels, make_offscreen_renderer()->silhouette(shape, three_quarter_view(), 128).pixels);
 }
 
+TEST_F(RendererTest, BatchSilhouettesEqualSingleOnes) {
+  Mesh shape = unit_cube();
+  shape.append(tube());
+  const std::vector<View> views = {three_quarter_view(), front_view(),
+                                   ortho(Eigen::Vector3f(1, 0.2f, -0.5f))};
+  const std::vector<Image> batch = renderer().silhouettes(shape, views, 96);
+  ASSERT_EQ(batch.size(), views.size());
+  for (size_t i = 0; i < views.size(); ++i)
+    EXPECT_EQ(batch[i].pixels, renderer().silhouette(shape, views[i], 96).pixels) << i;
+  EXPECT_TRUE(renderer().silhouettes(shape, {}, 96).empty());
+  EXPECT_THROW(renderer().silhouettes(Mesh{}, views, 96), Error);
+  // Shaded frames (client-side arrays) still work after the batch's buffer objects.
+  EXPECT_NE(renderer().shaded(shape, front_view(), 32, 32).pixels,
+            Image(32, 32, 3, kShadedBackground).pixels);
+}
+
 TEST_F(RendererTest, RenderersInterleaveOnOneThread) {
   auto other = make_offscreen_renderer();
   const Image a = renderer().silhouette(unit_cube(), three_quarter_view(), 64);

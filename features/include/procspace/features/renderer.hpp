@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "procspace/features/image.hpp"
 #include "procspace/models/mesh.hpp"
@@ -40,6 +41,8 @@ class Renderer {
   // 1-channel mask, 255 where the mesh covers the pixel centre, 0 elsewhere. Always orthographic
   // (view.orthographic is ignored); the bounding sphere's diameter spans the frame exactly.
   virtual Image silhouette(const Mesh& mesh, const View& view, int size) = 0;
+  // silhouette() for each view, faster: the mesh is checked and uploaded once for all views.
+  virtual std::vector<Image> silhouettes(const Mesh& mesh, const std::vector<View>& views, int size) = 0;
   // Backend, GL renderer and GL version strings, e.g. "OSMesa; llvmpipe (LLVM 15.0.6, 256 bits); 4.5 ...".
   virtual std::string info() = 0;
 };
