@@ -391,7 +391,7 @@ std::vector<Stem> grow(Stem& s, const Context& c) {
     k.frame = rotate_local(at[i].frame, site.clone_angle, azimuth_axis(site.clone_azimuth));
     k.length = site.growth * (1.0f - tau) * s.length;
     k.radius = site.growth * attach(s, tau).radius;
-    if (k.length <= 0 || k.radius <= 0) continue;
+    if (k.length <= 0) continue;  // zero radius is kept: its leaves still grow with k.growth
     k.growth = s.growth * site.growth;
     k.t0 = s.t0 + tau * (1.0f - s.t0);
     k.clone = true;
@@ -481,7 +481,7 @@ void spawn_children(const Stem& s, float count, const Context& c, std::vector<St
         rotate_local(rotate_local(at.frame, azimuth, Vector3f::UnitY()), down * kDeg, Vector3f::UnitX());
     child.length = length * grow;
     child.radius = radius_full * grow;
-    if (child.length <= 0 || child.radius <= 0) continue;
+    if (child.length <= 0) continue;  // zero radius (at a pointed tip) is kept, with its leaves
     child.growth = s.growth * grow;
     child.lineage_length = child.length;
     child.rel_length = rel_length * grow;

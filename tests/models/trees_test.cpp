@@ -1,0 +1,256 @@
+// Trees rule set: spec, presets, determinism, continuity (Talton 2008 6.1) and bounded output.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "procspace/models/error.hpp"
+#include "procspace/models/procedural_model.hpp"
+
+namespace procspace {
+namespace {
+
+const ProceduralModel& trees() {
+  return model("trees");
+}
+
+float extent(const Mesh& m) {
+  const auto [lo, hi] = m.bounds();
+  return (hi - lo).norm();
+}
+
+// Nearest-vertex queries on a dense uniform grid (counting sort of the points into cells).
+class NearestVertex {
+ public:
+  NearestVertex(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& lo,
+                const Eigen::Vector3f& hi)
+      : points_(points), lo_(lo), cell_(std::max((hi - lo).maxCoeff(), 1e-6f) / kRes) {
+    start_.assign(kRes * kRes * kRes + 1, 0);
+    std::vector<int> cell_of(points.size());
+    for (size_t i = 0; i < points.size(); ++i) ++start_[(cell_of[i] = index(cell(points[i]))) + 1];
+    for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    order_.resize(points.size());
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (size_t i = 0; i < points.size(); ++i) order_[fill[cell_of[i]]++] = static_cast<int>(i);
+  }
+  float distance(const Eigen::Vector3f& q) const {
+    const std::array<int, 3> c = cell(q);
+    float best = INFINITY;
+    for (int r = 0; r < kRes; ++r) {
+      for (int x = c[0] - r; x <= c[0] + r; ++x)
+        for (int y = c[1] - r; y <= c[1] + r; ++y)
+          for (int z = c[2] - r; z <= c[2] + r; ++z) {
+            if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) != r) continue;
+            if (x < 0 || y < 0 || z < 0 || x >= kRes || y >= kRes || z >= kRes) continue;
+            const int k = index({x, y, z});
+            for (int i = start_[k]; i < start_[k + 1]; ++i)
+              best = std::min(best, (points_[order_[i]] - q).norm());
+          }
+      if (best <= static_cast<float>(r) * cell_) break;
+    }
+    return best;
+  }
+
+ private:
+  static constexpr int kRes = 48;
+  std::array<int, 3> cell(const Eigen::Vector3f& q) const {
+    const Eigen::Vector3f u = (q - lo_) / cell_;
+    std::array<int, 3> c{};
+    for (int a = 0; a < 3; ++a) c[a] = std::clamp(static_cast<int>(std::floor(u[a])), 0, kRes - 1);
+    return c;
+  }
+  static int index(const std::array<int, 3>& c) { return (c[0] * kRes + c[1]) * kRes + c[2]; }
+  const std::vector<Eigen::Vector3f>& points_;
+  Eigen::Vector3f lo_;
+  float cell_;
+  std::vector<int> start_, order_;
+};
+
+// Area-weighted symmetric chamfer distance between the surfaces: triangle centroids weighted by area, each
+// matched to the nearest centroid of the other mesh. Parts that appear or vanish at zero size weigh nothing,
+// so it stays meaningful when the topology changes; a moved part weighs by its area.
+struct Samples {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<double> weights;
+  double total = 0;
+};
+Samples samples(const Mesh& m) {
+  Samples s;
+  for (const Eigen::Vector3i& t : m.triangles) {
+    const Eigen::Vector3f &a = m.positions[t[0]], &b = m.positions[t[1]], &c = m.positions[t[2]];
+    s.points.push_back((a + b + c) / 3.0f);
+    s.weights.push_back(0.5 * static_cast<double>((b - a).cross(c - a).norm()));
+    s.total += s.weights.back();
+  }
+  return s;
+}
+float chamfer(const Mesh& a, const Mesh& b) {
+  const Samples sa = samples(a), sb = samples(b);
+  const auto [la, ha] = a.bounds();
+  const auto [lb, hb] = b.bounds();
+  const Eigen::Vector3f lo = la.cwiseMin(lb), hi = ha.cwiseMax(hb);
+  const NearestVertex na(sa.points, lo, hi), nb(sb.points, lo, hi);
+  // A sample that did not move has distance 0 (shortcut for the common case of a local change).
+  const size_t common = std::min(sa.points.size(), sb.points.size());
+  double ab = 0, ba = 0;
+  for (size_t i = 0; i < sa.points.size(); ++i)
+    if (!(i < common && sa.points[i] == sb.points[i])) ab += sa.weights[i] * nb.distance(sa.points[i]);
+  for (size_t i = 0; i < sb.points.size(); ++i)
+    if (!(i < common && sa.points[i] == sb.points[i])) ba += sb.weights[i] * na.distance(sb.points[i]);
+  return static_cast<float>(0.5 * (ab / std::max(sa.total, 1e-12) + ba / std::max(sb.total, 1e-12)));
+}
+
+size_t count_part(const Mesh& m, Part part) {
+  return static_cast<size_t>(std::count(m.parts.begin(), m.parts.end(), part));
+}
+
+TEST(Trees, SpecHasAboutOneHundredValidParameters) {
+  const ParamSpec& spec = trees().spec();
+  EXPECT_GE(spec.size(), 90u);
+  EXPECT_LE(spec.size(), 110u);
+  std::set<std::string> names;
+  for (const Param& p : spec.params()) {
+    EXPECT_TRUE(names.insert(p.name).second) << p.name;
+    EXPECT_NE(p.name.find('.'), std::string::npos) << p.name;
+    EXPECT_LT(p.min, p.max) << p.name;
+    EXPECT_GE(p.default_value, p.min) << p.name;
+    EXPECT_LE(p.default_value, p.max) << p.name;
+    EXPECT_FALSE(p.description.empty()) << p.name;
+  }
+  for (const char* required :
+       {"tree.shape", "tree.levels", "tree.base_size", "trunk.base_splits", "leaves.count", "prune.ratio",
+        "level0.length", "level1.down_angle", "level3.rotate_v"})
+    EXPECT_TRUE(spec.find(required)) << required;
+}
+
+TEST(Trees, SpeciesPresetsGenerateValidUprightTrees) {
+  for (const char* name :
+       {"quaking_aspen", "black_tupelo", "weeping_willow", "california_black_oak", "palm"}) {
+    SCOPED_TRACE(name);
+    const Params p = trees().preset(name);
+    EXPECT_NO_THROW(trees().spec().validate(p));
+    const Mesh mesh = trees().generate(p);
+    EXPECT_NO_THROW(mesh.validate());
+    EXPECT_GT(count_part(mesh, Part::kBark), 100u);
+    EXPECT_GT(count_part(mesh, Part::kLeaf), 100u);
+    EXPECT_EQ(count_part(mesh, Part::kBark) + count_part(mesh, Part::kLeaf), mesh.triangle_count());
+    // Trunk base at the origin, tree grows along +Y.
+    EXPECT_NEAR(mesh.positions[0].y(), 0.0f, 1e-5f);
+    const auto [lo, hi] = mesh.bounds();
+    EXPECT_GT(hi.y(), 3.0f);
+    EXPECT_GT(hi.y(), -lo.y() * 3.0f);
+    EXPECT_LT(mesh.triangle_count(), 100000u);
+  }
+}
+
+TEST(Trees, LeavesAreDoubleSided) {
+  const Mesh mesh = trees().generate(trees().spec().defaults());
+  // Each leaf is two quads with opposite normals over the same four corners.
+  size_t first = 0;
+  while (first < mesh.parts.size() && mesh.parts[first] != Part::kLeaf) ++first;
+  ASSERT_LT(first + 3, mesh.parts.size());
+  const Eigen::Vector3f n_front = mesh.normals[mesh.triangles[first][0]];
+  const Eigen::Vector3f n_back = mesh.normals[mesh.triangles[first + 2][0]];
+  EXPECT_NEAR(n_front.dot(n_back), -1.0f, 1e-4f);
+}
+
+TEST(Trees, GenerationIsDeterministic) {
+  const Params p = trees().random(7);
+  const Mesh a = trees().generate(p);
+  const Mesh b = trees().generate(p);
+  ASSERT_EQ(a.vertex_count(), b.vertex_count());
+  ASSERT_EQ(a.triangle_count(), b.triangle_count());
+  for (size_t i = 0; i < a.vertex_count(); ++i) ASSERT_EQ(a.positions[i], b.positions[i]) << i;
+  for (size_t i = 0; i < a.triangle_count(); ++i) ASSERT_EQ(a.triangles[i], b.triangles[i]) << i;
+}
+
+TEST(Trees, RejectsInvalidParameters) {
+  Params p = trees().spec().defaults();
+  p[trees().spec().index_of("tree.levels")] = 9.0;
+  EXPECT_THROW(trees().generate(p), ParamError);
+  p.pop_back();
+  EXPECT_THROW(trees().generate(p), ParamError);
+}
+
+TEST(Trees, FractionalLevelsGrowTheNextLevelIn) {
+  const size_t levels = trees().spec().index_of("tree.levels");
+  Params p = trees().preset("quaking_aspen");
+  p[levels] = 2.0;
+  const Mesh two = trees().generate(p);
+  p[levels] = 2.001;
+  const Mesh just_above = trees().generate(p);
+  p[levels] = 2.5;
+  const Mesh half = trees().generate(p);
+  const float size = extent(two);
+  // Level 2 appears at 0.1% of its length: the shape barely moves, although its topology grows.
+  EXPECT_GT(just_above.vertex_count(), two.vertex_count());
+  EXPECT_LT(chamfer(two, just_above), 1e-4f * size);
+  EXPECT_GT(chamfer(two, half), 20.0f * chamfer(two, just_above));
+}
+
+TEST(Trees, CountsActContinuously) {
+  // A 5th branch of level 1 grows in as level1.branches goes 4 -> 5, sliding in from the trunk's tip.
+  Params p = trees().preset("quaking_aspen");
+  p[trees().spec().index_of("tree.levels")] = 2.0;
+  const size_t branches = trees().spec().index_of("level1.branches");
+  const auto at = [&](double count) {
+    p[branches] = count;
+    return trees().generate(p);
+  };
+  const Mesh four = at(4.0), grown_in = at(4.001), half = at(4.5), five = at(5.0);
+  EXPECT_GT(grown_in.vertex_count(), four.vertex_count());
+  EXPECT_GT(five.vertex_count(), four.vertex_count());
+  const float size = extent(four);
+  EXPECT_LT(chamfer(four, grown_in), 1e-4f * size);
+  EXPECT_GT(chamfer(four, half), 10.0f * chamfer(four, grown_in));
+}
+
+// For 10 random vectors and every parameter moved by 1e-3 of its range, the chamfer distance (relative to
+// the tree's extent) must be bounded, and must shrink with the step: a jump inside the step would keep the
+// distance at 1e-4 of the range about as large as at 1e-3 (check 1), or make the 1e-3 distance far exceed
+// 10x the 1e-4 one (check 2). The bound 0.05 is ~8x the largest value measured (level1.rotate, whose k-th
+// child turns by k times the change); tolerances 1e-5 / 1e-3 absorb float noise and clamp thresholds.
+TEST(Trees, EveryParameterIsContinuous) {
+  const ParamSpec& spec = trees().spec();
+  for (uint64_t v = 0; v < 10; ++v) {
+    const Params p = trees().random(1000 + v);
+    const Mesh base = trees().generate(p);
+    const float size = extent(base);
+    for (size_t i = 0; i < spec.size(); ++i) {
+      const double range = spec[i].max - spec[i].min;
+      const double dir = p[i] + 1e-3 * range <= spec[i].max ? 1.0 : -1.0;
+      Params big = p, small = p;
+      big[i] += dir * 1e-3 * range;
+      small[i] += dir * 1e-4 * range;
+      const float d_big = chamfer(base, trees().generate(big)) / size;
+      const float d_small = chamfer(base, trees().generate(small)) / size;
+      EXPECT_LT(d_big, 0.05f) << "vector " << v << " " << spec[i].name;
+      EXPECT_LE(d_small, 0.5f * d_big + 1e-5f) << "vector " << v << " " << spec[i].name;
+      EXPECT_LE(d_big, 30.0f * d_small + 1e-3f) << "vector " << v << " " << spec[i].name;
+    }
+  }
+}
+
+TEST(Trees, RandomParametersGiveBoundedValidMeshes) {
+  for (uint64_t seed = 0; seed < 200; ++seed) {
+    SCOPED_TRACE(seed);
+    const Params p = trees().random(seed);
+    const Mesh mesh = trees().generate(p);
+    ASSERT_NO_THROW(mesh.validate());
+    ASSERT_FALSE(mesh.empty());
+    const auto [lo, hi] = mesh.bounds();
+    // Scale <= 30 + 10 m, z_scale <= 2: nothing can reach beyond a few tree sizes.
+    EXPECT_LT(hi.cwiseAbs().maxCoeff(), 200.0f);
+    EXPECT_LT(lo.cwiseAbs().maxCoeff(), 200.0f);
+    EXPECT_GT(hi.y(), 0.0f);
+    EXPECT_LT(mesh.triangle_count(), 250000u);
+  }
+}
+
+}  // namespace
+}  // namespace procspace
