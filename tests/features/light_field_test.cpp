@@ -9,6 +9,7 @@
 
 #include "procspace/models/error.hpp"
 #include "procspace/models/geometry.hpp"
+#include "procspace/models/procedural_model.hpp"
 
 namespace procspace {
 namespace {
@@ -250,6 +251,20 @@ TEST_F(LightFieldRenderTest, GoldenGeometryVase) {
 
 TEST_F(LightFieldRenderTest, GoldenGeometryTree) {
   expect_matches_baseline(*renderer_, geometry_tree(), "light_field_geometry_tree");
+}
+
+// Presets of the two rule sets: a change to a rule set that moves these shapes fails here; if it is meant,
+// rerun with PROCSPACE_UPDATE_BASELINES=1 and commit the new baselines.
+TEST_F(LightFieldRenderTest, GoldenContainersVase) {
+  const ProceduralModel& containers = model("containers");
+  expect_matches_baseline(*renderer_, containers.generate(containers.preset("vase")),
+                          "light_field_containers_vase");
+}
+
+TEST_F(LightFieldRenderTest, GoldenTreesQuakingAspen) {
+  const ProceduralModel& trees = model("trees");
+  expect_matches_baseline(*renderer_, trees.generate(trees.preset("quaking_aspen")),
+                          "light_field_trees_quaking_aspen");
 }
 
 TEST_F(LightFieldRenderTest, GoldenMetricSeparatesShapes) {
