@@ -1,4 +1,5 @@
-// Renderer on OSMesa (Mesa llvmpipe), legacy fixed-function pipeline with client-side vertex arrays.
+// Renderer on OSMesa (Mesa llvmpipe): legacy fixed-function pipeline, silhouettes from buffer objects
+// uploaded once per batch of views, shaded frames from client-side arrays.
 // No gl* symbol is called directly: when glvnd's libGL/libOpenGL is in the process (Qt), those symbols
 // bind to glvnd and silently do nothing (DESIGN.md), so every entry point comes from OSMesaGetProcAddress.
 #define GL_GLEXT_PROTOTYPES  // declarations only, for decltype below; nothing links to them
@@ -20,14 +21,13 @@ namespace {
 static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "positions are passed to GL as packed floats");
 static_assert(sizeof(Eigen::Vector3i) == 3 * sizeof(GLuint), "triangles are passed to GL as packed indices");
 
-#define PROCSPACE_GL_FUNCTIONS(X)                                                                       \
-  X(Clear)                                                                                              \
-  X(ClearColor)                                                                                         \
-  X(ColorMaterial) X(Color3f) X(Disable) X(DisableClientState) X(DrawElements) X(Enable)                \
-      X(EnableClientState) X(Finish) X(GetError) X(GetString) X(LightModelfv) X(LightModeli) X(Lightfv) \
-          X(LoadIdentity) X(LoadMatrixf) X(Materialf) X(Materialfv) X(MatrixMode) X(NormalPointer)      \
-              X(ShadeModel) X(VertexPointer) X(Viewport) X(GenBuffers) X(BindBuffer) X(BufferData)      \
-                  X(DeleteBuffers)
+// clang-format off
+#define PROCSPACE_GL_FUNCTIONS(X)                                                                         \
+  X(BindBuffer) X(BufferData) X(Clear) X(ClearColor) X(Color3f) X(ColorMaterial) X(DeleteBuffers)         \
+  X(Disable) X(DisableClientState) X(DrawElements) X(Enable) X(EnableClientState) X(Finish) X(GenBuffers) \
+  X(GetError) X(GetString) X(LightModelfv) X(LightModeli) X(Lightfv) X(LoadIdentity) X(LoadMatrixf)      \
+  X(Materialf) X(Materialfv) X(MatrixMode) X(NormalPointer) X(ShadeModel) X(VertexPointer) X(Viewport)
+// clang-format on
 
 // Function pointers of the current OSMesa context's GL; decltype only names gl.h's prototypes.
 struct GlFunctions {
@@ -152,6 +152,8 @@ class OsMesaRenderer final : public Renderer {
     const int w = kSupersample * width, h = kSupersample * height;
     bind(w, h);
     begin_frame(camera, background_ / 255.0f);
+    gl_.BindBuffer(GL_ARRAY_BUFFER, 0);  // client-side arrays, even if a silhouette batch threw midway
+    gl_.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
     set_lights(camera);
     gl_.EnableClientState(GL_NORMAL_ARRAY);
     gl_.VertexPointer(3, GL_FLOAT, 0, mesh.positions.data());
