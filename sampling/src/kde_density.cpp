@@ -192,6 +192,8 @@ Eigen::VectorXd neighbourhood_weights(const Eigen::MatrixXd& points, const Eigen
     if (dist_sq[i] <= kZeroDistanceSq) log_w[i] = -std::numeric_limits<double>::infinity();
   const double m = log_w.maxCoeff();
   Eigen::VectorXd w = (log_w.array() - m).exp();
+  for (Eigen::Index i = 0; i < w.size(); ++i)
+    if (dist_sq[i] <= kZeroDistanceSq) w[i] = 0.0;  // vectorized exp(-inf) may leave a denormal
   return w / w.sum();
 }
 

@@ -1,6 +1,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -85,7 +86,9 @@ double sample_truncated_normal(double mean, double sd, double lo, double hi, Rng
   if (!(sd > 0.0) || !std::isfinite(sd))
     throw ParamError(fmt::format("truncated normal: standard deviation {} is not positive", sd));
   if (!(lo < hi)) throw ParamError(fmt::format("truncated normal: empty interval [{}, {}]", lo, hi));
-  return mean + sd * sample_truncated_standard_normal((lo - mean) / sd, (hi - mean) / sd, rng);
+  // The clamp only absorbs rounding of mean + sd * z when the bounds are many deviations away.
+  return std::clamp(mean + sd * sample_truncated_standard_normal((lo - mean) / sd, (hi - mean) / sd, rng), lo,
+                    hi);
 }
 
 TruncatedMoments truncated_standard_normal_moments(double a, double b) {

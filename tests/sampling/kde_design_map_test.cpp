@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <memory>
 
+#include "procspace/models/error.hpp"
 #include "procspace/sampling/kde/design_map.hpp"
 
 namespace procspace::kde {

@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 
+#include "procspace/models/error.hpp"
 #include "procspace/sampling/kde/density.hpp"
 
 namespace procspace::kde {
