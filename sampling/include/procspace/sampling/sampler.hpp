@@ -1,0 +1,80 @@
+// Iterative C-tree subsampling (Yumer et al. 2015, eq. 2-4): grow a pool of random parameter samples, rebuild
+// the C-tree, subsample it by P_i, until the pool's energy stops improving.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "procspace/models/error.hpp"
+#include "procspace/sampling/ctree.hpp"
+
+namespace procspace {
+
+// Thrown when the cancellation flag is set; nothing partial is returned.
+struct CancelledError : Error {
+  using Error::Error;
+};
+
+using FeatureVector = std::vector<float>;
+// Maps a batch of normalized parameter vectors (each in [0,1]^P) to one feature vector each.
+using FeatureFn = std::function<std::vector<FeatureVector>(const std::vector<std::vector<double>>& params)>;
+using FeatureDistanceFn = std::function<double(const FeatureVector& a, const FeatureVector& b)>;
+
+// E of eq. 3: mean over shapes of e_i (eq. 4), the distance to the most similar other shape.
+double ctree_energy(const Eigen::MatrixXf& distances);
+
+// Eq. 2, E_t - E_{t-1} < w (E_{t-1} - E_{t-2}), on magnitudes: E decreases as the pool grows, so both
+// differences are negative and the literal inequality would stop when progress accelerates; we stop when the
+// last improvement |E_t - E_{t-1}| is below w times the one before. Needs three energies (false before).
+bool energy_converged(const std::vector<double>& energies, double w);
+
+// The normalized parameters of sample seed s: mt19937_64(s), u = (rng() >> 11) * 2^-53 per parameter,
+// exactly the unit vector behind ProceduralModel::random(s).
+std::vector<double> unit_params_from_seed(uint64_t seed, size_t dimension);
+uint64_t sample_seed(uint64_t master_seed, uint64_t index);  // splitmix64 of master + index
+
+struct SamplerOptions {
+  size_t dimension = 0;        // P, parameters per sample
+  size_t target = 0;           // N, samples in the result
+  size_t initial = 0;          // pool size of iteration 1 (0: 2 * target)
+  size_t batch = 0;            // new random samples per later iteration (0: target / 2)
+  double w = 0.5;              // eq. 2 weight, 0 < w < 1
+  size_t max_iterations = 12;  // hard cap: stop with a warning if eq. 2 never holds
+  uint64_t seed = 1;
+  CTreeOptions ctree;
+  void validate() const;  // throws ValidationError naming the bad field
+};
+
+struct SamplerProgress {
+  size_t iteration = 0;  // 1-based
+  size_t pool_size = 0;
+  double energy = 0.0;  // E_t, eq. 3 over the pool
+  double elapsed_seconds = 0.0;
+  double eta_seconds = 0.0;  // upper bound: mean iteration time x iterations left to max_iterations
+  size_t quartets = 0;
+  std::string message;  // e.g. the warning when the cap is hit
+};
+using ProgressFn = std::function<void(const SamplerProgress&)>;
+
+struct SamplerResult {
+  std::vector<uint64_t> pool_seeds;         // every sample drawn, pool order
+  std::vector<size_t> selected;             // N pool indices drawn by P_i from the last C-tree, increasing
+  std::vector<std::vector<double>> params;  // selected samples' normalized params
+  std::vector<FeatureVector> features;      // selected samples' features
+  std::vector<double> energies;             // E_t per iteration
+  CTree ctree;                              // last C-tree, over the whole pool, leaf i labelled "i"
+  bool converged = false;                   // eq. 2 held (false: stopped by max_iterations)
+  size_t iterations() const { return energies.size(); }
+};
+
+// Each iteration: (1) add new random samples to the pool, (2) rebuild the C-tree over the pool, (3) subsample
+// N leaves by P_i (eq. 1); stop when energy_converged (eq. 2) or at max_iterations. `cancel` is checked
+// between stages and throws CancelledError. Throws ValidationError for bad options or feature vectors of
+// varying size.
+SamplerResult run_ctree_sampler(const SamplerOptions& options, const FeatureFn& features,
+                                const FeatureDistanceFn& distance, const ProgressFn& progress = {},
+                                const std::atomic<bool>* cancel = nullptr);
+
+}  // namespace procspace

@@ -1,2 +1,0 @@
-// PLACEHOLDER: removed when sampling/ gets its first real source.
-namespace procspace {}

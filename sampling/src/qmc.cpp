@@ -1,0 +1,325 @@
+#include "procspace/sampling/qmc.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "procspace/models/error.hpp"
+
+namespace procspace {
+
+void UnrootedTree::validate(bool binary) const {
+  const size_t nodes = adjacency.size();
+  if (nodes < n_leaves)
+    throw ValidationError(fmt::format("tree has {} nodes for {} leaves", nodes, n_leaves));
+  if (nodes == 0) return;
+  size_t edges = 0;
+  for (size_t v = 0; v < nodes; ++v) {
+    const size_t degree = adjacency[v].size();
+    edges += degree;
+    for (int u : adjacency[v]) {
+      if (u < 0 || static_cast<size_t>(u) >= nodes || u == int(v))
+        throw ValidationError(fmt::format("node {} has a bad neighbour {}", v, u));
+      const auto& back = adjacency[size_t(u)];
+      if (std::find(back.begin(), back.end(), int(v)) == back.end())
+        throw ValidationError(fmt::format("edge {}-{} is not symmetric", v, u));
+    }
+    if (v < n_leaves && n_leaves >= 2 && degree != 1)
+      throw ValidationError(fmt::format("leaf {} has degree {}", v, degree));
+    if (v >= n_leaves && binary && degree != 3)
+      throw ValidationError(fmt::format("internal node {} has degree {}, not 3", v, degree));
+  }
+  if (edges / 2 != nodes - 1) throw ValidationError(fmt::format("{} nodes but {} edges", nodes, edges / 2));
+  std::vector<char> seen(nodes, 0);
+  std::vector<int> stack{0};
+  seen[0] = 1;
+  size_t reached = 1;
+  while (!stack.empty()) {
+    const int v = stack.back();
+    stack.pop_back();
+    for (int u : adjacency[size_t(v)])
+      if (!seen[size_t(u)]) seen[size_t(u)] = 1, ++reached, stack.push_back(u);
+  }
+  if (reached != nodes)
+    throw ValidationError(fmt::format("tree is not connected ({} of {} nodes)", reached, nodes));
+}
+
+namespace {
+
+// Recursive QMC over a growing pool of node ids: taxa (real and artificial) and internal nodes share ids.
+class MaxCutSolver {
+ public:
+  MaxCutSolver(size_t n, const QmcOptions& options) : n_(n), options_(options), rng_(options.seed), adj_(n) {}
+
+  void solve(std::vector<int> taxa, std::vector<Quartet> quartets);
+  UnrootedTree result() const;
+
+ private:
+  int new_node() {
+    adj_.emplace_back();
+    return static_cast<int>(adj_.size()) - 1;
+  }
+  void connect(int u, int v) {
+    adj_[size_t(u)].push_back(v);
+    adj_[size_t(v)].push_back(u);
+  }
+  // Removes artificial leaves xa, xb and joins their neighbours (notes step 5).
+  void join(int xa, int xb);
+  // +1 / -1 side per local taxon.
+  Eigen::VectorXd best_cut(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad);
+  Eigen::VectorXd spectral_start(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad, double alpha);
+  void local_search(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad, double alpha,
+                    Eigen::VectorXd& x);
+  void ratio_search(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad, Eigen::VectorXd& x);
+
+  size_t n_;
+  QmcOptions options_;
+  std::mt19937_64 rng_;
+  std::vector<std::vector<int>> adj_;
+  std::vector<int> local_;  // id -> local index while a node is being cut
+};
+
+void MaxCutSolver::join(int xa, int xb) {
+  const int na = adj_[size_t(xa)].at(0), nb = adj_[size_t(xb)].at(0);
+  auto unlink = [&](int v, int leaf) {
+    auto& list = adj_[size_t(v)];
+    list.erase(std::find(list.begin(), list.end(), leaf));
+  };
+  unlink(na, xa);
+  unlink(nb, xb);
+  adj_[size_t(xa)].clear();
+  adj_[size_t(xb)].clear();
+  connect(na, nb);
+}
+
+Eigen::VectorXd MaxCutSolver::spectral_start(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad,
+                                             double alpha) {
+  const Eigen::Index s = good.rows();
+  Eigen::VectorXd v(s);
+  if (s < options_.exact_eigen_below) {
+    // Max cut of W maximizes sum W_ij (1 - x_i x_j): relax to the eigenvector of W's smallest eigenvalue.
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(good - alpha * bad);
+    v = eig.eigenvectors().col(0);
+  } else {
+    // Power iteration on c I - W, c a Gershgorin bound, gives the same eigenvector.
+    const double c = (good.cwiseAbs() + alpha * bad.cwiseAbs()).rowwise().sum().maxCoeff() + 1e-12;
+    std::normal_distribution<double> normal;
+    for (Eigen::Index i = 0; i < s; ++i) v(i) = normal(rng_);
+    for (int it = 0; it < options_.power_iterations; ++it) {
+      Eigen::VectorXd next = c * v - good * v + alpha * (bad * v);
+      const double norm = next.norm();
+      if (norm == 0.0) break;
+      v = next / norm;
+    }
+  }
+  Eigen::VectorXd x(s);
+  for (Eigen::Index i = 0; i < s; ++i) x(i) = v(i) >= 0.0 ? 1.0 : -1.0;
+  return x;
+}
+
+void MaxCutSolver::local_search(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad, double alpha,
+                                Eigen::VectorXd& x) {
+  const Eigen::Index s = x.size();
+  Eigen::Index plus = (x.array() > 0).count();
+  // Both sides must keep at least 2 taxa: first repair a start that violates it.
+  Eigen::VectorXd h = good * x - alpha * (bad * x);  // flipping i changes the cut of W by x_i h_i
+  const auto flip = [&](Eigen::Index i) {
+    x(i) = -x(i);
+    plus += x(i) > 0 ? 1 : -1;
+    h += (2.0 * x(i)) * (good.col(i) - alpha * bad.col(i));
+  };
+  while (plus < 2 || s - plus < 2) {
+    const double from = plus < 2 ? -1.0 : 1.0;
+    Eigen::Index best = -1;
+    for (Eigen::Index i = 0; i < s; ++i)
+      if (x(i) == from && (best < 0 || x(i) * h(i) > x(best) * h(best))) best = i;
+    flip(best);
+  }
+  const double scale = 1e-12 * (good.cwiseAbs().sum() + alpha * bad.cwiseAbs().sum() + 1.0);
+  for (Eigen::Index moves = 0; moves < 20 * s; ++moves) {
+    Eigen::Index best = -1;
+    double best_gain = scale;
+    for (Eigen::Index i = 0; i < s; ++i) {
+      const double gain = x(i) * h(i);
+      if (gain <= best_gain) continue;
+      if ((x(i) > 0 ? plus : s - plus) <= 2) continue;
+      best = i, best_gain = gain;
+    }
+    if (best < 0) break;
+    flip(best);
+  }
+}
+
+void MaxCutSolver::ratio_search(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad, Eigen::VectorXd& x) {
+  // Single flips that raise good(cut)/bad(cut) itself; flipping i adds x_i (G x)_i to the good cut, same for
+  // bad.
+  const Eigen::Index s = x.size();
+  Eigen::Index plus = (x.array() > 0).count();
+  Eigen::VectorXd hg = good * x, hb = bad * x;
+  double g = (good.sum() - x.dot(hg)) / 4.0, b = (bad.sum() - x.dot(hb)) / 4.0;
+  const double eps = 1e-12 * (good.sum() + bad.sum() + 1.0);
+  const auto better = [](double g1, double b1, double g2, double b2) {  // g1/b1 > g2/b2, ties -> more good
+    const double lhs = g1 * b2, rhs = g2 * b1;
+    return lhs > rhs + 1e-12 * (std::abs(lhs) + std::abs(rhs)) || (lhs >= rhs && g1 > g2 && b1 <= b2);
+  };
+  for (Eigen::Index moves = 0; moves < 20 * s; ++moves) {
+    Eigen::Index best = -1;
+    double best_g = g, best_b = b;
+    for (Eigen::Index i = 0; i < s; ++i) {
+      if ((x(i) > 0 ? plus : s - plus) <= 2) continue;
+      const double gi = g + x(i) * hg(i), bi = std::max(0.0, b + x(i) * hb(i));
+      if (gi > eps && better(gi, bi, best_g, best_b)) best = i, best_g = gi, best_b = bi;
+    }
+    if (best < 0) break;
+    x(best) = -x(best);
+    plus += x(best) > 0 ? 1 : -1;
+    hg += (2.0 * x(best)) * good.col(best);
+    hb += (2.0 * x(best)) * bad.col(best);
+    g = best_g, b = best_b;
+  }
+}
+
+Eigen::VectorXd MaxCutSolver::best_cut(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad) {
+  // Cut weight of a +-1 vector: (sum(M) - x^T M x) / 4.
+  const double good_total = good.sum(), bad_total = bad.sum();
+  const auto score = [&](const Eigen::VectorXd& x) {
+    const double g = (good_total - x.dot(good * x)) / 4.0, b = (bad_total - x.dot(bad * x)) / 4.0;
+    return std::pair{g, b};
+  };
+  const auto ratio = [](std::pair<double, double> gb) {
+    return gb.second > 1e-12 * (gb.first + 1.0) ? gb.first / gb.second
+                                                : std::numeric_limits<double>::infinity();
+  };
+  // Dinkelbach search on alpha: a cut of Good - alpha*Bad with positive value has ratio above alpha.
+  double alpha = 1.0;
+  Eigen::VectorXd best;
+  std::pair<double, double> best_gb{0.0, 0.0};
+  for (int step = 0; step < options_.alpha_steps; ++step) {
+    Eigen::VectorXd x = spectral_start(good, bad, alpha);
+    local_search(good, bad, alpha, x);
+    const auto value = [&](const Eigen::VectorXd& z) {
+      const auto [g, b] = score(z);
+      return g - alpha * b;
+    };
+    if (best.size() > 0) {
+      Eigen::VectorXd y = best;
+      local_search(good, bad, alpha, y);
+      if (value(y) > value(x)) x = y;
+    }
+    for (int r = 0; r < options_.random_starts; ++r) {
+      Eigen::VectorXd y(x.size());
+      for (Eigen::Index i = 0; i < y.size(); ++i) y(i) = (rng_() & 1) ? 1.0 : -1.0;
+      local_search(good, bad, alpha, y);
+      if (value(y) > value(x)) x = y;
+    }
+    const auto gb = score(x);
+    const bool better = best.size() == 0 || ratio(gb) > ratio(best_gb) ||
+                        (ratio(gb) == ratio(best_gb) && gb.first > best_gb.first);
+    if (!better) break;
+    best = x, best_gb = gb;
+    if (std::isinf(ratio(gb))) break;
+    alpha = ratio(gb);
+  }
+  ratio_search(good, bad, best);
+  return best;
+}
+
+void MaxCutSolver::solve(std::vector<int> taxa, std::vector<Quartet> quartets) {
+  const size_t s = taxa.size();
+  if (s <= 3) {
+    if (s == 2) connect(taxa[0], taxa[1]);
+    if (s == 3) {
+      const int center = new_node();
+      for (int t : taxa) connect(center, t);
+    }
+    return;
+  }
+  if (local_.size() < adj_.size()) local_.resize(adj_.size() + 2 * n_, -1);
+  for (size_t i = 0; i < s; ++i) local_[size_t(taxa[i])] = int(i);
+  std::vector<char> in_first(s, 0);  // side of each local taxon
+  if (quartets.empty()) {
+    for (size_t i = 0; i < s / 2; ++i) in_first[i] = 1;
+  } else {
+    const auto size = static_cast<Eigen::Index>(s);
+    Eigen::MatrixXd good = Eigen::MatrixXd::Zero(size, size), bad = Eigen::MatrixXd::Zero(size, size);
+    for (const Quartet& q : quartets) {
+      const int a = local_[size_t(q.a)], b = local_[size_t(q.b)], c = local_[size_t(q.c)],
+                d = local_[size_t(q.d)];
+      const double w = q.weight;
+      bad(a, b) += w, bad(b, a) += w, bad(c, d) += w, bad(d, c) += w;
+      for (int u : {a, b})
+        for (int v : {c, d}) good(u, v) += w, good(v, u) += w;
+    }
+    const Eigen::VectorXd x = best_cut(good, bad);
+    for (size_t i = 0; i < s; ++i) in_first[i] = x(Eigen::Index(i)) > 0 ? 1 : 0;
+  }
+  // Artificial taxa: x_first stands for the second side inside the first subproblem, and vice versa.
+  const int x_first = new_node(), x_second = new_node();
+  std::vector<int> first, second;
+  for (size_t i = 0; i < s; ++i) (in_first[i] ? first : second).push_back(taxa[i]);
+  first.push_back(x_first);
+  second.push_back(x_second);
+  std::vector<Quartet> q_first, q_second;
+  for (const Quartet& q : quartets) {
+    const int t[4] = {q.a, q.b, q.c, q.d};
+    int count = 0, lone = -1;
+    for (int k = 0; k < 4; ++k) count += in_first[size_t(local_[size_t(t[k])])];
+    if (count == 4) {
+      q_first.push_back(q);
+    } else if (count == 0) {
+      q_second.push_back(q);
+    } else if (count == 3 || count == 1) {
+      const char lone_side = count == 3 ? 0 : 1;
+      for (int k = 0; k < 4; ++k)
+        if (in_first[size_t(local_[size_t(t[k])])] == lone_side) lone = k;
+      Quartet r = q;
+      int* slots[4] = {&r.a, &r.b, &r.c, &r.d};
+      *slots[lone] = count == 3 ? x_first : x_second;
+      (count == 3 ? q_first : q_second).push_back(r);
+    }  // 2-2: satisfied or violated, resolved by this cut either way
+  }
+  for (int t : taxa) local_[size_t(t)] = -1;
+  std::vector<Quartet>().swap(quartets);
+  std::vector<int>().swap(taxa);
+  solve(std::move(first), std::move(q_first));
+  solve(std::move(second), std::move(q_second));
+  join(x_first, x_second);
+}
+
+UnrootedTree MaxCutSolver::result() const {
+  std::vector<int> id(adj_.size(), -1);
+  int next = static_cast<int>(n_);
+  for (size_t v = 0; v < adj_.size(); ++v) {
+    if (v < n_)
+      id[v] = int(v);
+    else if (!adj_[v].empty())
+      id[v] = next++;
+  }
+  UnrootedTree tree;
+  tree.n_leaves = n_;
+  tree.adjacency.resize(size_t(next));
+  for (size_t v = 0; v < adj_.size(); ++v)
+    for (int u : adj_[v]) tree.adjacency[size_t(id[v])].push_back(id[size_t(u)]);
+  return tree;
+}
+
+}  // namespace
+
+UnrootedTree quartets_maxcut(size_t n_taxa, const std::vector<Quartet>& quartets, const QmcOptions& options) {
+  for (const Quartet& q : quartets) q.validate(n_taxa);
+  MaxCutSolver solver(n_taxa, options);
+  std::vector<int> taxa(n_taxa);
+  for (size_t i = 0; i < n_taxa; ++i) taxa[i] = int(i);
+  std::vector<Quartet> used;
+  used.reserve(quartets.size());
+  for (const Quartet& q : quartets)
+    if (q.weight > 0.0) used.push_back(q);
+  solver.solve(std::move(taxa), std::move(used));
+  return solver.result();
+}
+
+}  // namespace procspace

@@ -1,0 +1,131 @@
+// Dataset folders: save/load round trip and damaged manifests name the bad field.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "procspace/models/atomic_file.hpp"
+#include "procspace/models/error.hpp"
+#include "procspace/sampling/dataset.hpp"
+
+namespace procspace {
+namespace {
+
+namespace fs = std::filesystem;
+
+Dataset small_dataset() {
+  Dataset d;
+  d.model = "containers";
+  d.spec_hash = "0123456789abcdef";
+  d.seed = 42;
+  d.sample_seeds = {7, 8, 9};
+  d.energies = {0.5, 0.3, 0.25};
+  d.w = 0.5;
+  d.converged = true;
+  d.pool_size = 5;
+  d.feature_layout = {{"view0.shape_context", 0, 2}, {"view1.shape_context", 2, 2}};
+  d.ctree_newick = "((0,1),2,(3,4));";
+  d.selected_leaves = {0, 2, 4};
+  d.params = {3, 2, {0.f, 0.5f, 1.f, 0.25f, 0.75f, 0.125f}};
+  d.features = {3, 4, {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12}};
+  return d;
+}
+
+std::string temp_dir(const std::string& name) {
+  const fs::path p = fs::path(PROCSPACE_BINARY_DIR) / "test_out" / name;
+  fs::remove_all(p);
+  fs::create_directories(p.parent_path());
+  return p.string();
+}
+
+std::string load_error(const std::string& dir, const std::string& hash = "") {
+  try {
+    load_dataset(dir, hash);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+void edit_manifest(const std::string& dir, const std::function<void(nlohmann::json&)>& edit) {
+  const std::string path = dir + "/manifest.json";
+  nlohmann::json m = nlohmann::json::parse(read_file(path));
+  edit(m);
+  write_file_atomically(path, m.dump());
+}
+
+TEST(Dataset, RoundTrip) {
+  const std::string dir = temp_dir("dataset_round_trip");
+  const Dataset d = small_dataset();
+  save_dataset(d, dir);
+  const Dataset back = load_dataset(dir, d.spec_hash);
+  EXPECT_EQ(back.model, d.model);
+  EXPECT_EQ(back.seed, d.seed);
+  EXPECT_EQ(back.sample_seeds, d.sample_seeds);
+  EXPECT_EQ(back.energies, d.energies);
+  EXPECT_EQ(back.iterations(), 3u);
+  EXPECT_EQ(back.converged, true);
+  EXPECT_EQ(back.ctree_newick, d.ctree_newick);
+  EXPECT_EQ(back.selected_leaves, d.selected_leaves);
+  EXPECT_EQ(back.params.data, d.params.data);
+  EXPECT_EQ(back.features.data, d.features.data);
+  ASSERT_EQ(back.feature_layout.size(), 2u);
+  EXPECT_EQ(back.feature_layout[1].name, "view1.shape_context");
+  EXPECT_EQ(back.feature_layout[1].offset, 2u);
+  // Overwriting leaves no temp siblings behind.
+  save_dataset(d, dir);
+  size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(dir).parent_path()))
+    entries += e.path().filename().string().find("dataset_round_trip") != std::string::npos;
+  EXPECT_EQ(entries, 1u);
+}
+
+TEST(Dataset, DamagedManifestsNameTheField) {
+  const std::string dir = temp_dir("dataset_damaged");
+  const auto fresh = [&] { save_dataset(small_dataset(), dir); };
+  fresh();
+  edit_manifest(dir, [](nlohmann::json& m) { m["version"] = 99; });
+  EXPECT_NE(load_error(dir).find("'version'"), std::string::npos) << load_error(dir);
+  fresh();
+  edit_manifest(dir, [](nlohmann::json& m) { m.erase("energies"); });
+  EXPECT_NE(load_error(dir).find("'energies'"), std::string::npos) << load_error(dir);
+  fresh();
+  edit_manifest(dir, [](nlohmann::json& m) { m["rows"] = 4; });
+  EXPECT_NE(load_error(dir).find("'rows'"), std::string::npos) << load_error(dir);
+  fresh();
+  edit_manifest(dir, [](nlohmann::json& m) { m["seed"] = "x"; });
+  EXPECT_NE(load_error(dir).find("'seed'"), std::string::npos) << load_error(dir);
+  fresh();
+  edit_manifest(dir, [](nlohmann::json& m) { m["feature_count"] = 5; });
+  EXPECT_NE(load_error(dir).find("'feature_count'"), std::string::npos) << load_error(dir);
+  fresh();
+  edit_manifest(dir, [](nlohmann::json& m) { m["ctree"] = "((0,1),2"; });
+  EXPECT_NE(load_error(dir).find("'ctree'"), std::string::npos) << load_error(dir);
+  fresh();
+  EXPECT_THROW(load_dataset(dir, "ffffffffffffffff"), ParamError);
+  EXPECT_NE(load_error(dir, "ffffffffffffffff").find("'spec_hash'"), std::string::npos);
+  write_file_atomically(dir + "/manifest.json", "{ not json");
+  EXPECT_THROW(load_dataset(dir), FormatError);
+}
+
+TEST(Dataset, NanFeaturesAndBadParamsAreRejected) {
+  const std::string dir = temp_dir("dataset_nan");
+  save_dataset(small_dataset(), dir);
+  NpyArray f = small_dataset().features;
+  f.at(1, 2) = std::nanf("");
+  write_npy(f, dir + "/features.npy");
+  EXPECT_THROW(load_dataset(dir), FormatError);
+  Dataset d = small_dataset();
+  d.params.at(0, 1) = 1.5f;
+  EXPECT_THROW(save_dataset(d, temp_dir("dataset_bad_params")), ValidationError);
+  d = small_dataset();
+  d.selected_leaves[0] = 9;
+  EXPECT_THROW(d.validate(), ValidationError);
+}
+
+TEST(Dataset, MissingFolderIsAnIoError) {
+  EXPECT_THROW(load_dataset(temp_dir("dataset_missing")), IoError);
+}
+
+}  // namespace
+}  // namespace procspace

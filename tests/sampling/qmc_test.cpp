@@ -1,0 +1,108 @@
+// Quartets MaxCut recovers known trees from their quartets (notes/algorithms.md: the first test).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "common/random_trees.hpp"
+#include "common/robinson_foulds.hpp"
+#include "procspace/models/error.hpp"
+#include "procspace/sampling/qmc.hpp"
+
+namespace procspace {
+namespace {
+
+Eigen::MatrixXf metric_matrix(const test::RandomTree& tree) {
+  const std::vector<double> d = test::tree_metric(tree);
+  const auto n = Eigen::Index(tree.n_leaves);
+  Eigen::MatrixXf m(n, n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) m(i, j) = float(d[size_t(i * n + j)]);
+  return m;
+}
+
+size_t rf_to_truth(const test::RandomTree& truth, const std::vector<Quartet>& quartets) {
+  const UnrootedTree tree = quartets_maxcut(truth.n_leaves, quartets);
+  tree.validate();
+  return test::robinson_foulds(tree.adjacency, truth.adjacency, truth.n_leaves);
+}
+
+// n <= 30: all C(n,4) induced quartets.
+TEST(Qmc, AllInducedQuartetsGiveTheExactTree) {
+  for (size_t n : {4, 5, 8, 13, 21, 30})
+    for (uint64_t seed : {1, 2, 3}) {
+      const test::RandomTree truth = test::random_binary_tree(n, seed);
+      const std::vector<Quartet> quartets = all_quartets(metric_matrix(truth));
+      EXPECT_EQ(rf_to_truth(truth, quartets), 0u) << "n = " << n << ", seed = " << seed;
+    }
+}
+
+// n > 30: the multi-scale sample of sample_quartets (12 log2 n per taxon, 1860 quartets at n = 31, 18400 at
+// n = 200). Exact up to n = 64; at n = 100 and 200 QMC's greedy cuts miss a few small clades on some trees
+// (seeds 4..7: RF 0 on three, 10/194 and 20/394 on seed 5), so there the bound is normalized RF <= 0.06.
+TEST(Qmc, SampledInducedQuartetsGiveTheExactTree) {
+  for (size_t n : {31, 48, 64})
+    for (uint64_t seed : {4, 5, 6, 7}) {
+      const test::RandomTree truth = test::random_binary_tree(n, seed);
+      const std::vector<Quartet> quartets = sample_quartets(metric_matrix(truth), {.seed = seed});
+      EXPECT_EQ(rf_to_truth(truth, quartets), 0u) << "n = " << n << ", seed = " << seed;
+    }
+}
+
+TEST(Qmc, SampledInducedQuartetsGiveANearTreeAt200) {
+  for (size_t n : {100, 200})
+    for (uint64_t seed : {4, 5, 6, 7}) {
+      const test::RandomTree truth = test::random_binary_tree(n, seed);
+      const std::vector<Quartet> quartets = sample_quartets(metric_matrix(truth), {.seed = seed});
+      EXPECT_LE(double(rf_to_truth(truth, quartets)) / (2.0 * double(n - 3)), 0.06)
+          << "n = " << n << ", seed = " << seed;
+    }
+}
+
+TEST(Qmc, RandomThirtyPercentSubsetGivesSmallError) {
+  for (uint64_t seed : {6, 7, 8}) {
+    const test::RandomTree truth = test::random_binary_tree(30, seed);
+    std::vector<Quartet> quartets = all_quartets(metric_matrix(truth));
+    std::mt19937_64 rng(seed);
+    std::shuffle(quartets.begin(), quartets.end(), rng);
+    quartets.resize(quartets.size() * 3 / 10);
+    const UnrootedTree tree = quartets_maxcut(30, quartets);
+    EXPECT_LE(test::normalized_robinson_foulds(tree.adjacency, truth.adjacency, 30), 0.1) << "seed " << seed;
+  }
+}
+
+TEST(Qmc, TenPercentFlippedQuartetsGiveSmallError) {
+  for (uint64_t seed : {9, 10, 11}) {
+    const test::RandomTree truth = test::random_binary_tree(30, seed);
+    std::vector<Quartet> quartets = all_quartets(metric_matrix(truth));
+    std::mt19937_64 rng(seed);
+    for (Quartet& q : quartets)
+      if (rng() % 10 == 0) std::swap(q.b, q.c);  // ab|cd -> ac|bd, a wrong topology
+    const UnrootedTree tree = quartets_maxcut(30, quartets);
+    EXPECT_LE(test::normalized_robinson_foulds(tree.adjacency, truth.adjacency, 30), 0.1) << "seed " << seed;
+  }
+}
+
+TEST(Qmc, TaxaWithoutQuartetsStillGiveABinaryTree) {
+  const UnrootedTree tree = quartets_maxcut(9, {{0, 1, 2, 3, 1.0}});
+  EXPECT_NO_THROW(tree.validate());
+  EXPECT_EQ(tree.adjacency.size(), 16u);
+  EXPECT_NO_THROW(quartets_maxcut(3, {}).validate());
+  EXPECT_NO_THROW(quartets_maxcut(2, {}).validate());
+}
+
+TEST(Qmc, RejectsBadQuartets) {
+  EXPECT_THROW(quartets_maxcut(4, {{0, 1, 2, 4, 1.0}}), ValidationError);
+  EXPECT_THROW(quartets_maxcut(4, {{0, 1, 2, 2, 1.0}}), ValidationError);
+  EXPECT_THROW(quartets_maxcut(4, {{0, 1, 2, 3, -1.0}}), ValidationError);
+}
+
+TEST(Qmc, ValidateCatchesBrokenTrees) {
+  UnrootedTree t{4, {{4}, {4}, {5}, {5}, {0, 1, 5}, {2, 3, 4}}};
+  EXPECT_NO_THROW(t.validate());
+  t.adjacency[5].pop_back();
+  EXPECT_THROW(t.validate(), ValidationError);
+}
+
+}  // namespace
+}  // namespace procspace
