@@ -1,5 +1,200 @@
-// PLACEHOLDER: the feature commands are registered here once they exist.
+// features, silhouettes: shape feature vectors (light field / shape context / textons) on the command line.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <thread>
+
 #include "commands.hpp"
+#include "procspace/features/feature_extractor.hpp"
+#include "procspace/features/light_field.hpp"
+#include "procspace/features/renderer.hpp"
+#include "procspace/models/atomic_file.hpp"
+#include "procspace/models/error.hpp"
+#include "procspace/models/npy.hpp"
+#include "procspace/models/params_io.hpp"
+
 namespace procspace::cli {
-void add_feature_commands(CLI::App&) {}
+namespace {
+
+std::string trim(const std::string& s) {
+  const size_t a = s.find_first_not_of(" \t\r"), b = s.find_last_not_of(" \t\r");
+  return a == std::string::npos ? "" : s.substr(a, b - a + 1);
+}
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream in(line);
+  std::string cell;
+  while (std::getline(in, cell, ',')) cells.push_back(trim(cell));
+  if (!line.empty() && line.back() == ',') cells.emplace_back();
+  return cells;
+}
+
+// IN.csv: a header of parameter names, then one shape per row of raw values; missing columns take defaults.
+std::vector<Params> read_params_csv(const ProceduralModel& m, const std::string& path) {
+  std::stringstream in(read_file(path));
+  std::string line;
+  size_t line_number = 0;
+  auto next_line = [&]() {
+    while (std::getline(in, line)) {
+      ++line_number;
+      if (!trim(line).empty()) return true;
+    }
+    return false;
+  };
+  if (!next_line())
+    throw FormatError(fmt::format("'{}' is empty: expected a header of parameter names", path));
+  const std::vector<std::string> header = split_csv_line(line);
+  std::vector<size_t> columns;
+  for (const std::string& name : header) {
+    if (name.empty()) throw FormatError(fmt::format("'{}' header has an empty column name", path));
+    const auto index = m.spec().find(name);
+    if (!index) throw ParamError(fmt::format("'{}' header: unknown {} parameter '{}'", path, m.name(), name));
+    if (std::find(columns.begin(), columns.end(), *index) != columns.end())
+      throw FormatError(fmt::format("'{}' header: parameter '{}' appears twice", path, name));
+    columns.push_back(*index);
+  }
+  std::vector<Params> rows;
+  while (next_line()) {
+    const size_t row = rows.size() + 1;
+    const std::vector<std::string> cells = split_csv_line(line);
+    if (cells.size() != header.size())
+      throw FormatError(fmt::format("'{}' row {} (line {}) has {} values, the header has {}", path, row,
+                                    line_number, cells.size(), header.size()));
+    Params raw = m.spec().defaults();
+    for (size_t c = 0; c < cells.size(); ++c) {
+      double value = 0.0;
+      const char* end = cells[c].data() + cells[c].size();
+      const auto [ptr, ec] = std::from_chars(cells[c].data(), end, value);
+      if (ec != std::errc() || ptr != end || cells[c].empty())
+        throw FormatError(fmt::format("'{}' row {} (line {}): '{}' is not a number for '{}'", path, row,
+                                      line_number, cells[c], header[c]));
+      raw[columns[c]] = value;
+    }
+    try {
+      m.spec().validate(raw);
+    } catch (const ParamError& e) {
+      throw ParamError(fmt::format("'{}' row {} (line {}): {}", path, row, line_number, e.what()));
+    }
+    rows.push_back(std::move(raw));
+  }
+  if (rows.empty()) throw FormatError(fmt::format("'{}' has a header but no shapes", path));
+  return rows;
+}
+
+TreeFeatures parse_tree_features(const std::string& s) {
+  if (s == "front") return TreeFeatures::kFrontRender;
+  if (s == "light-field") return TreeFeatures::kLightField;
+  throw Error(fmt::format("--tree-features must be 'front' or 'light-field', got '{}'", s));
+}
+
+struct FeatureArgs {
+  std::string model, params_csv, out, tree_features = "front", textons;
+  int views = 10, size = 128;
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+};
+
+FeatureOptions options_from(const FeatureArgs& a) {
+  FeatureOptions o;
+  o.views = a.views;
+  o.size = a.size;
+  o.tree_features = parse_tree_features(a.tree_features);
+  o.texton_dictionary = a.textons;
+  o.validate();
+  return o;
+}
+
+void run_features(const FeatureArgs& a) {
+  const ProceduralModel& m = model(a.model);
+  const FeatureOptions options = options_from(a);
+  const std::vector<Params> rows = read_params_csv(m, a.params_csv);
+  const auto start = std::chrono::steady_clock::now();
+  auto last = start - std::chrono::seconds(1);
+  auto report = [&](size_t done, size_t total) {
+    const auto now = std::chrono::steady_clock::now();
+    if (done != total && now - last < std::chrono::milliseconds(500)) return;
+    last = now;
+    const double seconds = std::chrono::duration<double>(now - start).count();
+    fmt::print(stderr, "\rfeatures {}: {}/{} shapes, {:.1f} shapes/s{}", a.model, done, total,
+               seconds > 0.0 ? done / seconds : 0.0, done == total ? "\n" : "");
+  };
+  std::vector<std::vector<float>> features;
+  try {
+    features = extract_features(m, rows, options, a.threads, report);
+  } catch (const FeatureBatchError& e) {
+    throw ParamError(fmt::format("'{}' row {}: {}", a.params_csv, e.index + 1, e.reason));
+  }
+  NpyArray array;
+  array.rows = features.size();
+  array.cols = features.front().size();
+  for (const auto& f : features) array.data.insert(array.data.end(), f.begin(), f.end());
+  write_npy(array, a.out);
+  fmt::print(stderr, "wrote {} ({} x {} float32)\n", a.out, array.rows, array.cols);
+}
+
+struct SilhouetteArgs {
+  std::string model, params, out;
+  int views = 10, size = 128;
+};
+
+void run_silhouettes(const SilhouetteArgs& a) {
+  const ProceduralModel& m = model(a.model);
+  const NamedParams named = read_params_json(a.params);
+  if (named.model != m.name())
+    throw ParamError(
+        fmt::format("'{}' holds parameters of model '{}', not '{}'", a.params, named.model, m.name()));
+  const Mesh mesh = m.generate(named.values);
+  if (mesh.empty()) throw ParamError(fmt::format("'{}': the parameters give an empty mesh", a.params));
+  auto renderer = make_offscreen_renderer();
+  std::vector<std::pair<std::string, Image>> images;
+  const std::vector<Image> views = light_field_silhouettes(*renderer, mesh, a.views, a.size);
+  for (size_t v = 0; v < views.size(); ++v) images.emplace_back(fmt::format("view_{:02}.png", v), views[v]);
+  if (m.name() == "trees") {
+    images.emplace_back("front_silhouette.png", renderer->silhouette(mesh, front_view(), a.size));
+    images.emplace_back("front_render.png", front_render(*renderer, mesh, a.size));
+  }
+  std::filesystem::create_directories(a.out);
+  for (const auto& [name, image] : images) write_png(image, (std::filesystem::path(a.out) / name).string());
+  fmt::print(stderr, "wrote {} images to {}\n", images.size(), a.out);
+}
+
+}  // namespace
+
+void add_feature_commands(CLI::App& app) {
+  auto features = std::make_shared<FeatureArgs>();
+  CLI::App* f =
+      add_command(app, "features", "Shape feature vectors of the shapes in a CSV, to a float32 .npy",
+                  [features] { run_features(*features); });
+  f->add_option("model", features->model, "containers or trees")->required();
+  f->add_option("--params-csv", features->params_csv,
+                "header of parameter names, one shape per row of raw values")
+      ->required();
+  f->add_option("--out", features->out, "output .npy (rows x feature size, float32)")->required();
+  f->add_option("--views", features->views, "light-field views (1..10)")->capture_default_str();
+  f->add_option("--size", features->size, "silhouette / render size in pixels (16..256)")
+      ->capture_default_str();
+  f->add_option("--threads", features->threads, "worker threads, one renderer each")->capture_default_str();
+  f->add_option("--tree-features", features->tree_features,
+                "trees: 'front' (2D render, paper) or 'light-field'")
+      ->capture_default_str();
+  f->add_option("--textons", features->textons,
+                "trees texton dictionary JSON (read, or learned and written)");
+
+  auto silhouettes = std::make_shared<SilhouetteArgs>();
+  CLI::App* s =
+      add_command(app, "silhouettes", "Writes the light-field silhouettes (and Trees front render) as PNGs",
+                  [silhouettes] { run_silhouettes(*silhouettes); });
+  s->add_option("model", silhouettes->model, "containers or trees")->required();
+  s->add_option("--params", silhouettes->params, "params JSON")->required();
+  s->add_option("--out", silhouettes->out, "output folder")->required();
+  s->add_option("--views", silhouettes->views, "light-field views (1..10)")->capture_default_str();
+  s->add_option("--size", silhouettes->size, "image size in pixels")->capture_default_str();
+}
+
 }  // namespace procspace::cli
