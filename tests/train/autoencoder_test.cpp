@@ -315,7 +315,9 @@ TEST(Evaluation, CSearchAndCrossValidationRunAndNormalize) {
     best = std::min(best, step.objective);
   }
   for (const auto& step : r.steps)
-    if (step.c == r.best_c) EXPECT_DOUBLE_EQ(step.objective, best);
+    if (step.c == r.best_c) {
+      EXPECT_DOUBLE_EQ(step.objective, best);
+    }
 
   const CrossValidationResult cv = cross_validate(data, o, 3);
   ASSERT_EQ(cv.normalized.size(), 4u);

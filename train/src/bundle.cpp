@@ -208,6 +208,8 @@ void write_bundle(const Bundle& bundle, const std::string& dir) {
                        {"epoch", h.epoch},
                        {"train_loss", h.train_loss},
                        {"validation_loss", h.validation_loss}});
+  json c_search = json::array();
+  for (const auto& [c, objective] : bundle.c_search) c_search.push_back({{"c", c}, {"objective", objective}});
   const json manifest = {
       {"format", kFormatName},
       {"version", kBundleVersion},
@@ -236,6 +238,7 @@ void write_bundle(const Bundle& bundle, const std::string& dir) {
         {"fnv1a64", fnv1a64(bytes)},
         {"tensors", tensors}}},
       {"history", history},
+      {"c_search", c_search},
   };
   write_directory_atomically(dir, [&](const std::string& tmp) {
     write_file_atomically(tmp + "/manifest.json", manifest.dump(1));
@@ -288,6 +291,10 @@ Bundle read_bundle(const std::string& dir) {
                          field<int>(h, "epoch", w + " history"),
                          field<double>(h, "train_loss", w + " history"),
                          field<double>(h, "validation_loss", w + " history")});
+  if (m.contains("c_search"))
+    for (const json& s : field<json>(m, "c_search", w))
+      b.c_search.emplace_back(field<double>(s, "c", w + " c_search"),
+                              field<double>(s, "objective", w + " c_search"));
   b.architecture.validate();
 
   const json weights = field<json>(m, "weights", w);

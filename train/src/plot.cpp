@@ -73,7 +73,8 @@ Image plot_lines(const std::vector<Series>& series, const PlotOptions& options) 
   }
   draw_line(im, left, bottom, right, bottom, black, 2);
   draw_line(im, left, top, left, bottom, black, 2);
-  std::string caption = options.title.empty() ? "" : options.title + ": ";
+  std::vector<std::string> caption;
+  if (!options.title.empty()) caption.push_back(options.title);
   for (const Series& s : series) {
     int last_x = -1, last_y = -1;
     const size_t n = std::min(s.x.size(), s.y.size());
@@ -86,14 +87,51 @@ Image plot_lines(const std::vector<Series>& series, const PlotOptions& options) 
         for (int d = -3; d <= 3; ++d) draw_line(im, cx - 3, cy + d, cx + 3, cy + d, s.color);
       last_x = cx, last_y = cy;
     }
-    caption += fmt::format("{} = rgb({},{},{}); ", s.label, s.color[0], s.color[1], s.color[2]);
+    caption.push_back(fmt::format("{}: rgb({},{},{})", s.label, s.color[0], s.color[1], s.color[2]));
   }
-  caption += fmt::format("x {}..{}{}, y {}..{}{}", format_value(x_min, options.log_x),
-                         format_value(x_max, options.log_x), options.log_x ? " (log)" : "",
-                         format_value(y_min, options.log_y), format_value(y_max, options.log_y),
-                         options.log_y ? " (log)" : "");
-  // compose_sheet writes the caption under the plot.
-  return compose_sheet({im}, {caption}, 1);
+  caption.push_back(fmt::format("x {} .. {}{}, y {} .. {}{}", format_value(x_min, options.log_x),
+                                format_value(x_max, options.log_x), options.log_x ? " (log)" : "",
+                                format_value(y_min, options.log_y), format_value(y_max, options.log_y),
+                                options.log_y ? " (log)" : ""));
+  // Caption lines under the plot: compose_sheet labels a 1-pixel strip with small text, one strip per line.
+  Image out = im;
+  for (const std::string& line : caption) {
+    const Image strip = compose_sheet({Image(options.width, 1, 3, 255)}, {line}, 1);
+    out.pixels.insert(out.pixels.end(), strip.pixels.begin(), strip.pixels.end());
+    out.height += strip.height;
+  }
+  return out;
+}
+
+}  // namespace procspace::train
+
+#include "procspace/train/bundle.hpp"
+
+namespace procspace::train {
+
+Image plot_history(const Bundle& bundle) {
+  const std::vector<std::pair<std::string, std::array<uint8_t, 3>>> stages{{"layer1", {200, 40, 40}},
+                                                                           {"layer2", {40, 140, 40}},
+                                                                           {"layer3", {40, 80, 200}},
+                                                                           {"finetune", {20, 20, 20}}};
+  std::vector<Series> series;
+  int offset = 0;
+  for (const auto& [stage, color] : stages) {
+    Series s{stage, {}, {}, color};
+    for (const HistoryEntry& h : bundle.history)
+      if (h.stage == stage) s.x.push_back(offset + h.epoch), s.y.push_back(h.train_loss);
+    offset += static_cast<int>(s.x.size());
+    if (!s.x.empty()) series.push_back(std::move(s));
+  }
+  return plot_lines(series, {640, 400, false, true, "loss (eq. 6) per epoch"});
+}
+
+Image plot_c_search(const std::vector<std::pair<double, double>>& steps) {
+  std::vector<std::pair<double, double>> sorted = steps;
+  std::sort(sorted.begin(), sorted.end());
+  Series s{"objective", {}, {}, {200, 40, 40}};
+  for (const auto& [c, objective] : sorted) s.x.push_back(c), s.y.push_back(objective);
+  return plot_lines({s}, {640, 400, true, false, "c search: param + feature MSE vs c"});
 }
 
 }  // namespace procspace::train

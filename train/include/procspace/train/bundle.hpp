@@ -3,6 +3,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "procspace/train/training_data.hpp"
@@ -70,6 +71,7 @@ struct Bundle {
   Eigen::VectorXf latent_min;       // per-axis range of the training codes: the box the explorer navigates
   Eigen::VectorXf latent_max;
   std::vector<HistoryEntry> history;
+  std::vector<std::pair<double, double>> c_search;  // (c, objective) in the order tried; empty if c was given
 
   // Throws ValidationError naming the field: sizes, shapes of every layer, NaN, box, scale <= 0.
   void validate() const;

@@ -27,3 +27,13 @@ struct PlotOptions {
 Image plot_lines(const std::vector<Series>& series, const PlotOptions& options = {});
 
 }  // namespace procspace::train
+
+namespace procspace::train {
+
+struct Bundle;
+// Training loss per epoch, one series per stage (layer1..3, finetune) on a log y axis, epochs end to end.
+Image plot_history(const Bundle& bundle);
+// The c search: objective against c (log x axis), one point per candidate.
+Image plot_c_search(const std::vector<std::pair<double, double>>& steps);
+
+}  // namespace procspace::train

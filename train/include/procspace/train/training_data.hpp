@@ -29,3 +29,11 @@ TrainingData make_synthetic_data(Eigen::Index samples, Eigen::Index param_dim, E
                                  uint64_t seed, Eigen::Index latent_dim = 3);
 
 }  // namespace procspace::train
+
+namespace procspace::train {
+
+// Reads a Dataset folder (manifest.json with "model" and "spec_hash", params.npy normalized params, and
+// features.npy) into TrainingData; validates it. Throws IoError / FormatError naming the file.
+TrainingData read_training_data(const std::string& dir);
+
+}  // namespace procspace::train

@@ -1,0 +1,74 @@
+#!/usr/bin/env python3
+"""PyTorch peer of bench/train_bench.cpp: the same autoencoder, data size and training step, timed per epoch.
+
+Network (Figure 5, Architecture::from_input(72, 600)): 672-336-84-3-84-336-672, tanh hidden, linear output,
+eq. 5-6 weighted loss (c = 3.1), masking noise on the feature inputs (fraction 0.25), Adam lr 1e-3, batch 32.
+Usage: python3 bench/train_peer.py [--threads 1] [--epochs 5]
+"""
+import argparse
+import time
+
+import torch
+
+
+class Encoder(torch.nn.Module):
+    def __init__(self, n_in, h1, h2, code):
+        super().__init__()
+        self.input_to_h1 = torch.nn.Linear(n_in, h1)
+        self.h1_to_h2 = torch.nn.Linear(h1, h2)
+        self.h2_to_code = torch.nn.Linear(h2, code)
+
+    def forward(self, x):
+        return torch.tanh(self.h2_to_code(torch.tanh(self.h1_to_h2(torch.tanh(self.input_to_h1(x))))))
+
+
+class Decoder(torch.nn.Module):
+    def __init__(self, n_in, h1, h2, code):
+        super().__init__()
+        self.code_to_h2 = torch.nn.Linear(code, h2)
+        self.h2_to_h1 = torch.nn.Linear(h2, h1)
+        self.h1_to_output = torch.nn.Linear(h1, n_in)
+
+    def forward(self, z):
+        return self.h1_to_output(torch.tanh(self.h2_to_h1(torch.tanh(self.code_to_h2(z)))))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--epochs", type=int, default=5)
+    ap.add_argument("--samples", type=int, default=1000)
+    args = ap.parse_args()
+    torch.set_num_threads(args.threads)
+    torch.set_num_interop_threads(1)
+    torch.manual_seed(1)
+    p, f, c = 72, 600, 3.1
+    n_in, h1, h2, code = p + f, 336, 84, 3
+    x = torch.randn(args.samples, n_in)
+    weights = torch.ones(1, n_in)
+    weights[:, p:] = c * p / f  # eq. 5
+    block = torch.zeros(1, n_in)
+    block[:, p:] = 1.0
+    enc, dec = Encoder(n_in, h1, h2, code), Decoder(n_in, h1, h2, code)
+    params = list(enc.parameters()) + list(dec.parameters())
+    opt = torch.optim.Adam(params, lr=1e-3)
+    times = []
+    for _ in range(args.epochs):
+        t0 = time.perf_counter()
+        order = torch.randperm(args.samples)
+        for b in range(0, args.samples, 32):
+            rows = order[b:b + 32]
+            clean = x.index_select(0, rows)
+            noisy = clean * (1.0 - (torch.rand_like(clean) < 0.25).float() * block)
+            opt.zero_grad()
+            loss = ((dec(enc(noisy)) - clean).pow(2) * weights).sum(1).mean()  # eq. 6
+            loss.backward()
+            opt.step()
+        times.append(time.perf_counter() - t0)
+    times.sort()
+    print(f"pytorch {torch.__version__} threads {args.threads}: epoch median {times[len(times) // 2] * 1e3:.1f} ms "
+          f"(min {times[0] * 1e3:.1f} ms) on {args.samples} x {n_in}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,63 @@
+#include "procspace/train/dissimilarity.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "procspace/models/error.hpp"
+
+namespace procspace::train {
+
+RowMatrixF latent_grid(const Bundle& bundle, int density) {
+  if (density < 2) throw Error(fmt::format("latent grid density {} must be >= 2", density));
+  const int code = bundle.architecture.code;
+  const auto count = static_cast<Eigen::Index>(std::pow(density, code));
+  RowMatrixF grid(count, code);
+  for (Eigen::Index i = 0; i < count; ++i) {
+    Eigen::Index rest = i;
+    for (int k = 0; k < code; ++k) {
+      const double t = static_cast<double>(rest % density) / (density - 1);
+      rest /= density;
+      grid(i, k) =
+          static_cast<float>(bundle.latent_min(k) + t * (bundle.latent_max(k) - bundle.latent_min(k)));
+    }
+  }
+  return grid;
+}
+
+double cumulative_dissimilarity(const RowMatrixF& grid_features, int density, int code) {
+  const auto count = static_cast<Eigen::Index>(std::pow(density, code));
+  if (grid_features.rows() != count)
+    throw Error(
+        fmt::format("dissimilarity: {} feature rows for a {}^{} grid", grid_features.rows(), density, code));
+  double d = 0.0;
+  for (Eigen::Index i = 0; i < count; ++i) {
+    Eigen::Index stride = 1;
+    for (int k = 0; k < code; ++k, stride *= density) {
+      const Eigen::Index coord = (i / stride) % density;
+      // eq. 7: neighbours along axis k on both sides (boundary points have fewer).
+      if (coord > 0) d += (grid_features.row(i) - grid_features.row(i - stride)).norm();
+      if (coord + 1 < density) d += (grid_features.row(i) - grid_features.row(i + stride)).norm();
+    }
+  }
+  return d;
+}
+
+DissimilarityResult cumulative_dissimilarity(const Bundle& bundle, const FeatureOptions& features,
+                                             int density, int threads) {
+  const ProceduralModel& m = model(bundle.model);
+  const RowMatrixF unit = decode_params(bundle, latent_grid(bundle, density));
+  std::vector<Params> raw;
+  for (Eigen::Index i = 0; i < unit.rows(); ++i) {
+    std::vector<double> u(unit.row(i).data(), unit.row(i).data() + unit.cols());
+    raw.push_back(m.spec().denormalize(u));
+  }
+  const std::vector<std::vector<float>> f = extract_features(m, raw, features, threads);
+  RowMatrixF fm(static_cast<Eigen::Index>(f.size()), f.empty() ? 0 : static_cast<Eigen::Index>(f[0].size()));
+  for (size_t i = 0; i < f.size(); ++i)
+    fm.row(static_cast<Eigen::Index>(i)) = Eigen::Map<const Eigen::RowVectorXf>(f[i].data(), fm.cols());
+  return {density, static_cast<int>(unit.rows()),
+          cumulative_dissimilarity(fm, density, bundle.architecture.code)};
+}
+
+}  // namespace procspace::train
