@@ -147,13 +147,21 @@ Vector3f unit_or(const Vector3f& v, const Vector3f& fallback) {
 float presence(float n, int i) {
   return clamp01(n - static_cast<float>(i));
 }
-// Angle of element i: even spacing 2 pi / n at every integer n; a growing element already sits at its final
-// angle 2 pi i / (i + 1), so no angle jumps as n crosses an integer (Talton 2008 §6.1: continuous counts).
-float slot_angle(float n, int i) {
-  return 2.0f * kPiF * static_cast<float>(i) / std::max(n, static_cast<float>(i + 1));
+// 2 pi x / m for a continuous m >= 1, linear in m between integers: exact at every integer, and its slope
+// in m is at most 2 pi x / (k (k + 1)) instead of 2 pi x / m^2, which keeps small count steps small.
+float turn_fraction(float x, float m) {
+  const float k = std::floor(m), f = m - k;
+  return 2.0f * kPiF * x * lerp(1.0f / k, 1.0f / (k + 1.0f), f);
 }
+// Angle of element i (phase in units of the spacing): 2 pi (i + phase) / n at every integer n; a growing
+// element already sits at its final angle (m = i + 1), so nothing jumps as n crosses an integer (Talton
+// 2008 §6.1: continuous counts). |d angle / dn| <= pi.
+float slot_angle(float n, int i, float phase) {
+  return turn_fraction(static_cast<float>(i) + phase, std::max(n, static_cast<float>(i + 1)));
+}
+// Angle between neighbouring elements, 2 pi / n at integers.
 float spacing(float n) {
-  return 2.0f * kPiF / std::max(n, 1.0f);
+  return turn_fraction(1.0f, std::max(n, 1.0f));
 }
 // Blend of cos(k x) and cos((k + 1) x) for a continuous count k >= 0: periodic in x for every k.
 float blended_cos(float count, float x) {
@@ -345,7 +353,7 @@ void add_panels(const Body& body, const Values& v, Mesh& out) {
     const float t_center = center + (static_cast<float>(row) - 0.5f) * (rows - 1.0f) * row_spacing;
     for (int i = 0; i < kPanelSlots; ++i) {
       const float s = presence(count, i) * row_presence;
-      const float theta_c = slot_angle(count, i) + phase * spacing(count);
+      const float theta_c = slot_angle(count, i, phase);
       const float half_width = 0.5f * width * spacing(count) * s, half_height = 0.5f * height * s;
       grid.clear();
       for (int c = 0; c < kPanelColumns; ++c) {
@@ -387,7 +395,7 @@ void add_rods(const Body& body, const Values& v, Mesh& out) {
   std::vector<Vector3f> grid;
   for (int i = 0; i < kRodSlots; ++i) {
     const float s = presence(count, i);
-    const float phi = slot_angle(count, i) + phase * spacing(count);
+    const float phi = slot_angle(count, i, phase);
     const Vector3f bottom = center_line(phi, start, 0.0f), top = center_line(phi + twist, end, 1.0f);
     std::array<Vector3f, kRodRings> path;
     for (int k = 0; k < kRodRings; ++k) {
@@ -448,7 +456,7 @@ void add_handles(const Body& body, const Values& v, Mesh& out) {
   const float width = v[at("handles.width")], droop = v[at("handles.droop")];
   for (int i = 0; i < kHandleSlots; ++i) {
     const float s = presence(count, i);
-    const float phi = slot_angle(count, i) + phase * spacing(count);
+    const float phi = slot_angle(count, i, phase);
     const Vector3f n = body.outward(phi);
     const Vector3f p0 = body.surface(phi, bottom), p3 = body.surface(phi, top);
     const Vector3f bend = n * (s * reach / 0.75f) + Vector3f::UnitY() * (droop * (p3.y() - p0.y()));

@@ -157,10 +157,11 @@ TEST(Containers, Deterministic) {
   }
 }
 
-// Bound on the displacement per 1e-3 of a parameter's range, relative to the bounding diagonal. The most
-// sensitive parameters are counts: element i's angle 2 pi i / n moves by at most 2 pi / n per unit of n, so
-// 1e-3 of rods.count's range (0.012) turns a rod at radius <= 0.6 by <= 0.012 * pi * 0.6 ~ 0.023 at n >= 2;
-// the diagonal of a container is >= ~0.7. Every other parameter is far smoother (measured below ~0.01).
+// Bound on the displacement per 1e-3 of a parameter's range, relative to the bounding diagonal D. The most
+// sensitive parameters are counts: an element's angle moves by at most pi per unit of count (slot angles are
+// linear in the count between integers), so 1e-3 of rods.count's range (0.012) turns an element at distance
+// rho <= D / sqrt(2) from the axis by <= 0.012 pi rho ~ 0.027 D, and grows or shrinks it by 0.012 of its
+// size. Measured: worst 0.009 D over the 20 random points (rods.count), 0.008 D in the adversarial test.
 constexpr float kContinuityBound = 0.035f;
 
 TEST(Containers, ContinuousInEveryParameter) {
@@ -201,6 +202,31 @@ TEST(Containers, CountsGrowElementsInWithoutJumps) {
       above[i] = std::min(k + 1e-4, spec[i].max);
       const Mesh a = containers().generate(below), b = containers().generate(above);
       EXPECT_LT(max_displacement(a, b), 2e-3f) << name << " at " << k;
+    }
+  }
+}
+
+// Near n = 1 and 2, with the largest phase and reach, a count's angular slope is largest.
+TEST(Containers, CountStepsStayBoundedWhereAnglesMoveFastest) {
+  const ParamSpec& spec = containers().spec();
+  Params p = containers().preset("lantern");
+  for (const auto& [name, value] : std::map<std::string, double>{{"panels.phase", 1.0},
+                                                                 {"rods.phase", 1.0},
+                                                                 {"handles.phase", 1.0},
+                                                                 {"handles.reach", 0.3},
+                                                                 {"rods.offset", 0.08},
+                                                                 {"panels.offset", 0.04}})
+    p[spec.index_of(name)] = value;
+  for (const char* name : {"panels.count", "rods.count", "handles.count"}) {
+    const size_t i = spec.index_of(name);
+    const double step = 1e-3 * (spec[i].max - spec[i].min);
+    for (double n : {0.9995, 1.0005, 1.5, 1.9995, 2.0005, 2.5}) {
+      Params a = p, b = p;
+      a[i] = n;
+      b[i] = n + step;
+      const Mesh before = containers().generate(a);
+      EXPECT_LT(max_displacement(before, containers().generate(b)) / diagonal(before), kContinuityBound)
+          << name << " at " << n;
     }
   }
 }
