@@ -1,4 +1,178 @@
+// models, params, generate, sheet: the procedural models on the command line.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
+#include "procspace/features/image.hpp"
+#include "procspace/features/renderer.hpp"
+#include "procspace/models/error.hpp"
+#include "procspace/models/mesh_io.hpp"
+#include "procspace/models/params_io.hpp"
+#include "procspace/models/procedural_model.hpp"
+
 namespace procspace::cli {
-void add_model_commands(CLI::App&) {}
+namespace {
+
+std::string extension(const std::string& path) {
+  return std::filesystem::path(path).extension().string();
+}
+
+void require_extension(const std::string& path, std::initializer_list<const char*> allowed) {
+  const std::string ext = extension(path);
+  for (const char* a : allowed)
+    if (ext == a) return;
+  std::string list;
+  for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+  throw Error(fmt::format("'{}': unsupported extension '{}' (use {})", path, ext, list));
+}
+
+void print_models() {
+  for (const std::string& name : model_names()) {
+    const ProceduralModel& m = model(name);
+    fmt::print("{:<12} {:>4} parameters  {}\n", name, m.spec().size(), m.description());
+  }
+}
+
+void print_params(const std::string& name, bool json) {
+  const ProceduralModel& m = model(name);
+  const ParamSpec& spec = m.spec();
+  if (!json) {
+    fmt::print("{} ({} parameters, spec {})\n", name, spec.size(), spec.hash());
+    for (const Param& p : spec.params())
+      fmt::print("  {:<28} [{:>8.4g}, {:>8.4g}] default {:>8.4g}  {}\n", p.name, p.min, p.max,
+                 p.default_value, p.description);
+    return;
+  }
+  nlohmann::ordered_json j;
+  j["model"] = name;
+  j["spec_hash"] = spec.hash();
+  j["params"] = nlohmann::ordered_json::array();
+  for (const Param& p : spec.params())
+    j["params"].push_back({{"name", p.name},
+                           {"min", p.min},
+                           {"max", p.max},
+                           {"default", p.default_value},
+                           {"description", p.description}});
+  fmt::print("{}\n", j.dump(2));
+}
+
+struct GenerateArgs {
+  std::string model;
+  std::string preset, params_file, out, png;
+  uint64_t seed = 0;
+  bool random = false;
+  int size = 512;
+};
+
+Params choose_params(const ProceduralModel& m, const GenerateArgs& a) {
+  if (!a.preset.empty()) return m.preset(a.preset);
+  if (a.random) return m.random(a.seed);
+  if (!a.params_file.empty()) {
+    NamedParams named = read_params_json(a.params_file);
+    if (named.model != m.name())
+      throw ParamError(
+          fmt::format("'{}' holds parameters of model '{}', not '{}'", a.params_file, named.model, m.name()));
+    return named.values;
+  }
+  return m.spec().defaults();
+}
+
+void generate(const GenerateArgs& a) {
+  const ProceduralModel& m = model(a.model);
+  if (!a.out.empty()) require_extension(a.out, {".obj", ".ply", ".glb", ".json"});
+  if (!a.png.empty()) require_extension(a.png, {".png"});
+  if (a.size < 16 || a.size > 4096) throw Error(fmt::format("--size {} is outside [16, 4096]", a.size));
+  if (a.out.empty() && a.png.empty()) throw Error("nothing to write: give --out and/or --png");
+  const Params params = choose_params(m, a);
+  const Mesh mesh = m.generate(params);
+  if (!a.out.empty()) {
+    if (extension(a.out) == ".json")
+      write_params_json(m, params, a.out);
+    else
+      write_mesh(mesh, a.out);
+    fmt::print("wrote {} ({} vertices, {} triangles)\n", a.out, mesh.vertex_count(), mesh.triangle_count());
+  }
+  if (!a.png.empty()) {
+    write_png(make_offscreen_renderer()->shaded(mesh, three_quarter_view(), a.size, a.size), a.png);
+    fmt::print("wrote {}\n", a.png);
+  }
+}
+
+struct SheetArgs {
+  std::string model, out;
+  int count = 12;
+  uint64_t seed = 1;
+  bool presets = false;
+  int size = 256;
+  int columns = 0;
+};
+
+void sheet(const SheetArgs& a) {
+  const ProceduralModel& m = model(a.model);
+  require_extension(a.out, {".png"});
+  if (a.count < 1 || a.count > 1000) throw Error(fmt::format("--random {} is outside [1, 1000]", a.count));
+  if (a.size < 32 || a.size > 1024) throw Error(fmt::format("--size {} is outside [32, 1024]", a.size));
+  std::vector<std::pair<std::string, Params>> shapes;
+  if (a.presets) {
+    for (const Preset& p : m.presets()) shapes.emplace_back(p.name, m.preset(p.name));
+  } else {
+    for (int i = 0; i < a.count; ++i)
+      shapes.emplace_back(fmt::format("seed {}", a.seed + i), m.random(a.seed + i));
+  }
+  auto renderer = make_offscreen_renderer();
+  std::vector<Image> tiles;
+  std::vector<std::string> labels;
+  for (size_t i = 0; i < shapes.size(); ++i) {
+    fmt::print(stderr, "\rsheet: rendering {}/{}", i + 1, shapes.size());
+    tiles.push_back(renderer->shaded(m.generate(shapes[i].second), three_quarter_view(), a.size, a.size));
+    labels.push_back(shapes[i].first);
+  }
+  fmt::print(stderr, "\n");
+  const int columns =
+      a.columns > 0 ? a.columns : static_cast<int>(std::ceil(std::sqrt(double(tiles.size()) * 1.5)));
+  write_png(compose_sheet(tiles, labels, columns), a.out);
+  fmt::print("wrote {} ({} shapes of {})\n", a.out, tiles.size(), a.model);
+}
+
+}  // namespace
+
+void add_model_commands(CLI::App& app) {
+  add_command(app, "models", "List the procedural models", print_models);
+
+  auto params_name = std::make_shared<std::string>();
+  auto params_json = std::make_shared<bool>(false);
+  CLI::App* params = add_command(app, "params", "List a model's parameters",
+                                 [=] { print_params(*params_name, *params_json); });
+  params->add_option("model", *params_name, "Model name")->required();
+  params->add_flag("--json", *params_json, "Print as JSON");
+
+  auto g = std::make_shared<GenerateArgs>();
+  CLI::App* gen = add_command(app, "generate", "Generate one shape and export it", [=] { generate(*g); });
+  gen->add_option("model", g->model, "Model name")->required();
+  auto* preset = gen->add_option("--preset", g->preset, "Named preset");
+  auto* file = gen->add_option("--params", g->params_file, "Params JSON file")->check(CLI::ExistingFile);
+  auto* random = gen->add_option_function<uint64_t>(
+      "--random", [g](uint64_t s) { g->random = true, g->seed = s; },
+      "Uniformly random parameters from SEED");
+  preset->excludes(file)->excludes(random);
+  file->excludes(random);
+  gen->add_option("--out", g->out, "Output mesh (.obj, .ply, .glb) or parameters (.json)");
+  gen->add_option("--png", g->png, "Also render a shaded PNG");
+  gen->add_option("--size", g->size, "PNG size in pixels")->capture_default_str();
+
+  auto s = std::make_shared<SheetArgs>();
+  CLI::App* sh = add_command(app, "sheet", "Render a labelled grid of random shapes (or the presets)",
+                             [=] { sheet(*s); });
+  sh->add_option("model", s->model, "Model name")->required();
+  sh->add_option("--random", s->count, "Number of random shapes")->capture_default_str();
+  sh->add_option("--seed", s->seed, "First seed")->capture_default_str();
+  sh->add_flag("--presets", s->presets, "Show the model's presets instead of random shapes");
+  sh->add_option("--size", s->size, "Tile size in pixels")->capture_default_str();
+  sh->add_option("--columns", s->columns, "Columns (default: about sqrt(1.5 N))");
+  sh->add_option("--out", s->out, "Output PNG")->required();
+}
+
 }  // namespace procspace::cli
