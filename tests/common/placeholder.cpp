@@ -1,2 +1,0 @@
-// PLACEHOLDER: removed when tests/common gets its first real source.
-namespace procspace {}
