@@ -134,6 +134,30 @@ TEST_P(MeshFormat, TruncatedFilesGiveFormatError) {
   }
 }
 
+TEST_P(MeshFormat, EveryPrefixAndByteFlipIsReadOrRejected) {
+  // Readers never crash or throw anything but FormatError on damaged input; what they accept is valid.
+  const std::string file = path("small" + GetParam());
+  write_mesh(shared_vertex_mesh(), file);
+  const std::string bytes = read_file(file);
+  const std::string damaged = path("damaged" + GetParam());
+  auto check = [&](const std::string& content, const std::string& what) {
+    write_file_atomically(damaged, content);
+    try {
+      const Mesh m = read_mesh(damaged);
+      EXPECT_NO_THROW(m.validate()) << what;
+    } catch (const FormatError&) {
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << what << ": " << e.what();
+    }
+  };
+  for (size_t length = 0; length < bytes.size(); ++length) check(bytes.substr(0, length), "prefix");
+  for (size_t at = 0; at < bytes.size(); ++at) {
+    std::string flipped = bytes;
+    flipped[at] = static_cast<char>(flipped[at] ^ 0x5a);
+    check(flipped, "flip at " + std::to_string(at));
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(AllFormats, MeshFormat, ::testing::Values(".obj", ".ply", ".glb"),
                          [](const auto& info) { return info.param.substr(1); });
 
@@ -295,9 +319,11 @@ struct Validation {
   std::string output;
 };
 
-Validation run_validator(const std::string& file) {
-  const std::string script = std::string(PROCSPACE_SOURCE_DIR) + "/tools/validate-gltf.js";
-  const std::string command = "node '" + script + "' '" + file + "' 2>&1";
+// Runs tools/validate-gltf.js on the files at once (node starts in about half a second).
+Validation run_validator(const std::vector<std::string>& files) {
+  std::string command = "node '" + std::string(PROCSPACE_SOURCE_DIR) + "/tools/validate-gltf.js'";
+  for (const std::string& f : files) command += " '" + f + "'";
+  command += " 2>&1";
   Validation v{-1, ""};
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return v;
@@ -316,32 +342,33 @@ class GltfValidator : public MeshIo {
     if (!fs::exists(fs::path(PROCSPACE_SOURCE_DIR) / "tools/node_modules/gltf-validator"))
       GTEST_SKIP() << "tools/node_modules/gltf-validator missing (run scripts/setup)";
   }
-  void expect_valid(const Mesh& mesh, const std::string& name) {
-    const std::string file = path(name + ".glb");
-    write_glb(mesh, file);
-    const Validation v = run_validator(file);
+  // Writes each mesh as NAME.glb and expects the validator to report 0 errors for every file.
+  void expect_valid(const std::vector<std::pair<std::string, Mesh>>& meshes) {
+    std::vector<std::string> files;
+    for (const auto& [name, mesh] : meshes) {
+      files.push_back(path(name + ".glb"));
+      write_glb(mesh, files.back());
+    }
+    const Validation v = run_validator(files);
     EXPECT_EQ(v.exit_code, 0) << v.output;
-    EXPECT_NE(v.output.find(": 0 errors"), std::string::npos) << v.output;
+    for (const std::string& f : files)
+      EXPECT_NE(v.output.find(f + ": 0 errors"), std::string::npos) << v.output;
   }
 };
 
-TEST_F(GltfValidator, SampleMeshPasses) {
-  expect_valid(test::sample_mesh(), "sample");
-}
-TEST_F(GltfValidator, SharedVertexMeshPasses) {
-  expect_valid(shared_vertex_mesh(), "shared");
-}
-TEST_F(GltfValidator, EmptyMeshPasses) {
-  expect_valid(Mesh(), "empty");
+TEST_F(GltfValidator, SampleSharedAndEmptyMeshesPass) {
+  expect_valid({{"sample", test::sample_mesh()}, {"shared", shared_vertex_mesh()}, {"empty", Mesh()}});
 }
 
 TEST_F(GltfValidator, EveryModelPresetPasses) {
+  std::vector<std::pair<std::string, Mesh>> meshes;
   for (const std::string& name : model_names()) {
     const ProceduralModel& m = model(name);
     for (const Preset& preset : m.presets())
-      expect_valid(m.generate(m.preset(preset.name)), name + "-" + preset.name);
-    expect_valid(m.generate(m.random(11)), name + "-random");
+      meshes.emplace_back(name + "-" + preset.name, m.generate(m.preset(preset.name)));
+    meshes.emplace_back(name + "-random", m.generate(m.random(11)));
   }
+  expect_valid(meshes);
 }
 
 TEST_F(GltfValidator, DetectsABrokenFile) {
@@ -352,7 +379,7 @@ TEST_F(GltfValidator, DetectsABrokenFile) {
   ASSERT_NE(at, std::string::npos);
   bytes.replace(at, 7, "\"mox\":[");
   write_file_atomically(path("broken.glb"), bytes);
-  const Validation v = run_validator(path("broken.glb"));
+  const Validation v = run_validator({path("broken.glb")});
   EXPECT_NE(v.exit_code, 0) << v.output;
 }
 
