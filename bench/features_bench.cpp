@@ -64,6 +64,13 @@ void BM_Batch(benchmark::State& state) {
   state.SetLabel(fmt::format("{} threads={}", m.name(), state.range(1)));
 }
 
+// denormalize() can round past a bound (max * 1.0000000000000002): clamp to the spec's range.
+Params step_params(const ParamSpec& spec, const std::vector<double>& unit) {
+  Params raw = spec.denormalize(unit);
+  for (size_t i = 0; i < raw.size(); ++i) raw[i] = std::clamp(raw[i], spec[i].min, spec[i].max);
+  return raw;
+}
+
 // d(f(p), f(p + step)) < d(f(p), f(q)) over 200 trials; step 0.01 per normalized parameter, random signs.
 void BM_NeighbourTest(benchmark::State& state) {
   const ProceduralModel& m = model(model_name(state.range(0)));
@@ -79,7 +86,7 @@ void BM_NeighbourTest(benchmark::State& state) {
       std::vector<double> unit = m.spec().normalize(p);
       for (double& u : unit) u = std::clamp(u + (sign(rng) ? 0.01 : -0.01), 0.0, 1.0);
       const auto fp = e->extract(m.generate(p));
-      const float near = e->distance(fp, e->extract(m.generate(m.spec().denormalize(unit))));
+      const float near = e->distance(fp, e->extract(m.generate(step_params(m.spec(), unit))));
       const float far = e->distance(fp, e->extract(m.generate(q)));
       if (near < far) ++passed;
     }

@@ -106,6 +106,7 @@ class Extractor : public FeatureExtractor {
   const FeatureOptions& options() const { return options_; }
   bool light_field() const { return light_field_; }
   const std::shared_ptr<const TextonDictionary>& dictionary() const { return dictionary_; }
+  void set_dictionary(std::shared_ptr<const TextonDictionary> d) { dictionary_ = std::move(d); }
 
  private:
   std::string model_;
@@ -121,10 +122,10 @@ std::unique_ptr<Extractor> make_extractor(const std::string& model_name, const F
   model(model_name);  // throws ParamError naming the known models
   const bool light_field = model_name != "trees" || options.tree_features == TreeFeatures::kLightField;
   if (light_field) return std::make_unique<Extractor>(model_name, options, true, nullptr);
-  auto bootstrap = std::make_unique<Extractor>(model_name, options, false, nullptr);
-  auto dictionary =
-      std::make_shared<const TextonDictionary>(trees_texton_dictionary(options, bootstrap->renderer()));
-  return std::make_unique<Extractor>(model_name, options, false, std::move(dictionary));
+  auto extractor = std::make_unique<Extractor>(model_name, options, false, nullptr);
+  extractor->set_dictionary(
+      std::make_shared<const TextonDictionary>(trees_texton_dictionary(options, extractor->renderer())));
+  return extractor;
 }
 
 }  // namespace

@@ -154,6 +154,13 @@ TEST(FeatureExtractor, BatchMatchesSingleShapesWithTwoThreads) {
   }
 }
 
+// denormalize() can round past a bound (max * 1.0000000000000002): clamp to the spec's range.
+Params step_params(const ParamSpec& spec, const std::vector<double>& unit) {
+  Params raw = spec.denormalize(unit);
+  for (size_t i = 0; i < raw.size(); ++i) raw[i] = std::clamp(raw[i], spec[i].min, spec[i].max);
+  return raw;
+}
+
 // Yumer et al. need f continuous in p: a small step moves f less than an independent random shape does.
 // The issue asks for 200 trials: bench/features_bench.cpp (BM_NeighbourTest) runs those; here 20 per model.
 double neighbour_pass_rate(const std::string& name, int trials, double step) {
@@ -167,7 +174,7 @@ double neighbour_pass_rate(const std::string& name, int trials, double step) {
     std::vector<double> unit = m.spec().normalize(p);
     for (double& u : unit) u = std::clamp(u + (sign(rng) ? step : -step), 0.0, 1.0);
     const auto fp = e->extract(m.generate(p));
-    const auto fn = e->extract(m.generate(m.spec().denormalize(unit)));
+    const auto fn = e->extract(m.generate(step_params(m.spec(), unit)));
     const auto fq = e->extract(m.generate(q));
     if (e->distance(fp, fn) < e->distance(fp, fq)) ++passed;
   }
