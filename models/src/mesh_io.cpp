@@ -722,8 +722,6 @@ Mesh read_glb(const std::string& path) {
   if (length != bytes.size())
     throw FormatError(fmt::format("'{}': header length {} but the file has {} bytes (truncated?)", path,
                                   length, bytes.size()));
-  if (bytes.size() > std::numeric_limits<unsigned int>::max())
-    throw FormatError(fmt::format("'{}': glTF binary over 4 GiB", path));
 
   tinygltf::Model model;
   tinygltf::TinyGLTF gltf;

@@ -205,9 +205,8 @@ NpyArray decode_npy(const std::string& bytes, const std::string& what, NpyValues
   const size_t available = (bytes.size() - data_start) / sizeof(float);
   if ((out.cols != 0 && out.rows > available / out.cols) || out.rows * out.cols != available ||
       (bytes.size() - data_start) % sizeof(float) != 0)
-    throw FormatError(fmt::format("{}: npy shape ({}, {}) needs {} data bytes, file has {}", what, out.rows,
-                                  out.cols, fmt::format("{}x{}x4", out.rows, out.cols),
-                                  bytes.size() - data_start));
+    throw FormatError(fmt::format("{}: npy shape ({}, {}) needs {} x {} x 4 data bytes, file has {}", what,
+                                  out.rows, out.cols, out.rows, out.cols, bytes.size() - data_start));
   out.data.resize(available);
   const char* p = bytes.data() + data_start;
   for (size_t i = 0; i < available; ++i) {

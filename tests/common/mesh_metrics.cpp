@@ -76,14 +76,19 @@ class KdTree {
   std::vector<Node> nodes_;
 };
 
-double mean_nearest(const std::vector<Eigen::Vector3f>& from, const std::vector<Eigen::Vector3f>& to,
-                    size_t max_queries) {
+// Mean and max over (a stride of) `from` of the distance to the nearest point of `to`.
+std::pair<double, double> nearest_stats(const std::vector<Eigen::Vector3f>& from,
+                                        const std::vector<Eigen::Vector3f>& to, size_t max_queries) {
   const KdTree tree(to);
   const size_t stride = max_queries == 0 ? 1 : std::max<size_t>(1, from.size() / max_queries);
-  double sum = 0.0;
+  double sum = 0.0, max = 0.0;
   size_t n = 0;
-  for (size_t i = 0; i < from.size(); i += stride, ++n) sum += tree.nearest(from[i]);
-  return sum / static_cast<double>(n);
+  for (size_t i = 0; i < from.size(); i += stride, ++n) {
+    const double d = tree.nearest(from[i]);
+    sum += d;
+    max = std::max(max, d);
+  }
+  return {sum / static_cast<double>(n), max};
 }
 
 }  // namespace
@@ -129,10 +134,20 @@ double bounding_diagonal(const Mesh& mesh) {
   return static_cast<double>((hi - lo).norm());
 }
 
+PointSetDistance point_set_distance(const std::vector<Eigen::Vector3f>& a,
+                                    const std::vector<Eigen::Vector3f>& b, size_t max_queries) {
+  if (a.empty() || b.empty()) {
+    const double d = a.empty() && b.empty() ? 0.0 : std::numeric_limits<double>::infinity();
+    return {d, d};
+  }
+  const auto [mean_ab, max_ab] = nearest_stats(a, b, max_queries);
+  const auto [mean_ba, max_ba] = nearest_stats(b, a, max_queries);
+  return {0.5 * (mean_ab + mean_ba), std::max(max_ab, max_ba)};
+}
+
 double chamfer_distance(const std::vector<Eigen::Vector3f>& a, const std::vector<Eigen::Vector3f>& b,
                         size_t max_queries) {
-  if (a.empty() || b.empty()) return a.empty() && b.empty() ? 0.0 : std::numeric_limits<double>::infinity();
-  return 0.5 * (mean_nearest(a, b, max_queries) + mean_nearest(b, a, max_queries));
+  return point_set_distance(a, b, max_queries).chamfer;
 }
 
 Mesh sample_mesh() {

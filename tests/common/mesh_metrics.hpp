@@ -29,6 +29,15 @@ double bounding_diagonal(const Mesh& mesh);
 double chamfer_distance(const std::vector<Eigen::Vector3f>& a, const std::vector<Eigen::Vector3f>& b,
                         size_t max_queries = 0);
 
+// The chamfer distance above and the Hausdorff distance (max over both directions of the nearest-point
+// distance) over the same queries, in one pass. Both are infinite when exactly one set is empty.
+struct PointSetDistance {
+  double chamfer = 0.0;
+  double hausdorff = 0.0;
+};
+PointSetDistance point_set_distance(const std::vector<Eigen::Vector3f>& a,
+                                    const std::vector<Eigen::Vector3f>& b, size_t max_queries = 0);
+
 // A closed multi-part shape: a twisted capped tube (rod), a box (body) and a one-sided quad (panel).
 Mesh sample_mesh();
 

@@ -18,12 +18,14 @@ constexpr double kMinDiagonal = 0.01, kMaxDiagonal = 1000.0;
 constexpr size_t kMaxTriangles = 1'000'000;
 constexpr int kRandomShapes = 200;
 
-// Continuity: moving one parameter by kStep of its range moves the vertex set by at most
-// kContinuityBound bounding diagonals in symmetric chamfer distance (test::chamfer_distance), i.e. a
-// Lipschitz constant of kContinuityBound / kStep = 20 diagonals per full range. A jump (a part popping in
-// or out, a flip) costs a sizeable fraction of a diagonal and fails by orders of magnitude.
+// Continuity: moving one parameter by kStep of its range moves the vertex set by at most kContinuityBound
+// bounding diagonals in symmetric chamfer distance (test::chamfer_distance), i.e. a Lipschitz constant of
+// kContinuityBound / kStep = 20 diagonals per full range; measured worst cases are 0.0003 (containers) and
+// 0.0064 (trees). The mean dilutes a small part popping in or out, so the Hausdorff distance over the same
+// queries is bounded too, by kHausdorffBound (50 diagonals per range): a jump of a visible part fails both.
 constexpr double kStep = 1e-3;
 constexpr double kContinuityBound = 0.02;
+constexpr double kHausdorffBound = 0.05;
 constexpr int kContinuityPoints = 2;
 constexpr size_t kChamferQueries = 4000;  // per direction; see test::chamfer_distance
 
@@ -117,8 +119,8 @@ TEST_P(EveryModel, RandomParamsGiveValidBoundedMeshes) {
 
 TEST_P(EveryModel, SmallParameterStepsMoveTheMeshALittle) {
   const ParamSpec& spec = m().spec();
-  double worst = 0.0;
-  std::string worst_name;
+  double worst_chamfer = 0.0, worst_hausdorff = 0.0;
+  std::string worst_chamfer_name, worst_hausdorff_name;
   for (int point = 0; point < kContinuityPoints; ++point) {
     const Params raw = m().random(1000 + static_cast<uint64_t>(point));
     const Mesh base = m().generate(raw);
@@ -129,16 +131,24 @@ TEST_P(EveryModel, SmallParameterStepsMoveTheMeshALittle) {
       std::vector<double> moved = unit;
       moved[i] += moved[i] + kStep <= 1.0 ? kStep : -kStep;
       const Mesh shifted = m().generate(spec.denormalize(moved));
-      const double d = test::chamfer_distance(base.positions, shifted.positions, kChamferQueries) / diagonal;
-      EXPECT_LE(d, kContinuityBound) << spec[i].name << " at point " << point;
-      if (d > worst) {
-        worst = d;
-        worst_name = spec[i].name;
+      const test::PointSetDistance d =
+          test::point_set_distance(base.positions, shifted.positions, kChamferQueries);
+      EXPECT_LE(d.chamfer / diagonal, kContinuityBound) << spec[i].name << " at point " << point;
+      EXPECT_LE(d.hausdorff / diagonal, kHausdorffBound) << spec[i].name << " at point " << point;
+      if (d.chamfer / diagonal > worst_chamfer) {
+        worst_chamfer = d.chamfer / diagonal;
+        worst_chamfer_name = spec[i].name;
+      }
+      if (d.hausdorff / diagonal > worst_hausdorff) {
+        worst_hausdorff = d.hausdorff / diagonal;
+        worst_hausdorff_name = spec[i].name;
       }
     }
   }
-  RecordProperty("worst_chamfer_over_diagonal", std::to_string(worst));
-  RecordProperty("worst_parameter", worst_name);
+  RecordProperty("worst_chamfer_over_diagonal",
+                 std::to_string(worst_chamfer) + " (" + worst_chamfer_name + ")");
+  RecordProperty("worst_hausdorff_over_diagonal",
+                 std::to_string(worst_hausdorff) + " (" + worst_hausdorff_name + ")");
 }
 
 INSTANTIATE_TEST_SUITE_P(Registered, EveryModel, ::testing::ValuesIn(model_names()),
@@ -158,6 +168,10 @@ TEST(MeshMetrics, ChamferDistanceOfKnownSets) {
   EXPECT_NEAR(test::chamfer_distance(cloud, shifted), 1e-4, 2e-5);
   const std::vector<Eigen::Vector3f> far{{100, 0, 0}};
   EXPECT_NEAR(test::chamfer_distance(a, far), 0.5 * (99.5 + 99.0), 1e-3);
+  const test::PointSetDistance d = test::point_set_distance(a, b);
+  EXPECT_NEAR(d.chamfer, 0.25, 1e-6);
+  EXPECT_NEAR(d.hausdorff, 0.5, 1e-6);
+  EXPECT_TRUE(std::isinf(test::chamfer_distance(a, {})));
 }
 
 }  // namespace
