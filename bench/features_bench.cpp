@@ -1,5 +1,6 @@
 // Shape features: shapes/s for Containers and Trees at default settings, split into generate / render /
-// describe, the whole batch with 1 and 2 threads, and the 200-trial neighbour test the issue asks for.
+// describe (wall time: llvmpipe renders on its own threads), the whole batch with 1 and 2 threads, and the
+// 200-trial neighbour test the issue asks for.
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
@@ -95,9 +96,9 @@ void BM_NeighbourTest(benchmark::State& state) {
   state.SetLabel(m.name());
 }
 
-BENCHMARK(BM_Generate)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Render)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Describe)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Generate)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Render)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Describe)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Batch)
     ->Args({0, 1})
     ->Args({0, 2})
