@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <string>
 
 #include "procspace/train/autoencoder.hpp"
 #include "procspace/train/bundle.hpp"

@@ -124,7 +124,7 @@ void run_decode(const std::string& bundle_dir, const std::string& latent_text, c
   const Bundle b = read_bundle(bundle_dir);
   const std::vector<float> z = parse_floats(latent_text, "--latent");
   const Eigen::VectorXf unit =
-      decode_params(b, Eigen::Map<const Eigen::VectorXf>(z.data(), Eigen::Index(z.size())));
+      decode_params(b, Eigen::VectorXf(Eigen::Map<const Eigen::VectorXf>(z.data(), Eigen::Index(z.size()))));
   const ProceduralModel& m = model(b.model);
   const Params raw = m.spec().denormalize(std::vector<double>(unit.data(), unit.data() + unit.size()));
   if (std::filesystem::path(out).extension() == ".json")

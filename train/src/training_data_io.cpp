@@ -1,12 +1,8 @@
-// Dataset folder -> TrainingData (the Dataset format of DESIGN.md, read with models' npy.hpp).
+// Dataset folder (sampling/dataset.hpp, written by `procspace sample`) -> TrainingData.
 #include <fmt/format.h>
 
-#include <filesystem>
-#include <nlohmann/json.hpp>
-
-#include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
-#include "procspace/models/npy.hpp"
+#include "procspace/sampling/dataset.hpp"
 #include "procspace/train/training_data.hpp"
 
 namespace procspace::train {
@@ -20,23 +16,8 @@ RowMatrixF to_matrix(const NpyArray& a) {
 }  // namespace
 
 TrainingData read_training_data(const std::string& dir) {
-  if (!std::filesystem::is_directory(dir)) throw IoError(fmt::format("dataset '{}' is not a directory", dir));
-  const std::string manifest_path = dir + "/manifest.json";
-  nlohmann::json m;
-  try {
-    m = nlohmann::json::parse(read_file(manifest_path));
-  } catch (const nlohmann::json::exception& e) {
-    throw FormatError(fmt::format("{} is not valid JSON ({})", manifest_path, e.what()));
-  }
-  TrainingData data;
-  for (const char* key : {"model", "spec_hash"}) {
-    if (!m.contains(key) || !m.at(key).is_string())
-      throw FormatError(fmt::format("{}: missing string field '{}'", manifest_path, key));
-  }
-  data.model = m.at("model").get<std::string>();
-  data.spec_hash = m.at("spec_hash").get<std::string>();
-  data.params = to_matrix(read_npy(dir + "/params.npy", NpyValues::kFinite));
-  data.features = to_matrix(read_npy(dir + "/features.npy", NpyValues::kFinite));
+  const Dataset dataset = load_dataset(dir);
+  TrainingData data{dataset.model, dataset.spec_hash, to_matrix(dataset.params), to_matrix(dataset.features)};
   try {
     data.validate();
   } catch (const ValidationError& e) {

@@ -32,7 +32,7 @@ TrainingData make_synthetic_data(Eigen::Index samples, Eigen::Index param_dim, E
 
 namespace procspace::train {
 
-// Reads a Dataset folder (manifest.json with "model" and "spec_hash", params.npy normalized params, and
+// Reads a Dataset folder (sampling/dataset.hpp load_dataset: manifest.json, params.npy normalized params,
 // features.npy) into TrainingData; validates it. Throws IoError / FormatError naming the file.
 TrainingData read_training_data(const std::string& dir);
 
