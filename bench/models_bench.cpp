@@ -24,11 +24,12 @@ void BM_Generate(benchmark::State& state, const std::string& name, const std::st
 void register_all() {
   for (const std::string& name : procspace::model_names()) {
     std::vector<std::string> cases = {"default", "random"};
-    for (const procspace::Preset& p : procspace::model(name).presets()) cases.push_back(p.name);
+    for (const procspace::Preset& p : procspace::model(name).presets())
+      if (p.name != "default") cases.push_back(p.name);
     for (const std::string& c : cases)
-      benchmark::RegisterBenchmark(("generate/" + name + "/" + c).c_str(),
-                                   [name, c](benchmark::State& s) { BM_Generate(s, name, c); })
-          ->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(("generate/" + name + "/" + c).c_str(), [name, c](benchmark::State& s) {
+        BM_Generate(s, name, c);
+      })->Unit(benchmark::kMillisecond);
   }
 }
 
