@@ -83,10 +83,11 @@ CSearchResult search_c(const TrainingData& data, const TrainOptions& options, co
     }
     if (moved) break;
   }
-  // Refine between the neighbours.
+  // Refine: the two sqrt(factor) neighbours of the greedy optimum.
+  const double center = best;
   for (double dir : {std::sqrt(search.factor), 1.0 / std::sqrt(search.factor)}) {
     if (!budget_left()) break;
-    const double next = best * dir;
+    const double next = center * dir;
     const double value = evaluate_c(next);
     if (value < best_value) best = next, best_value = value;
   }
