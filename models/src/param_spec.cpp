@@ -78,7 +78,8 @@ Params ParamSpec::denormalize(const std::vector<double>& unit) const {
     if (!std::isfinite(unit[i]))
       throw ParamError(fmt::format("normalized parameter '{}' is not a finite number", params_[i].name));
     const double t = std::clamp(unit[i], 0.0, 1.0);
-    raw[i] = params_[i].min + t * (params_[i].max - params_[i].min);
+    // Clamped again: min + t (max - min) can round just past max.
+    raw[i] = std::clamp(params_[i].min + t * (params_[i].max - params_[i].min), params_[i].min, params_[i].max);
   }
   return raw;
 }
