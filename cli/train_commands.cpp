@@ -146,11 +146,10 @@ void run_encode(const std::string& bundle_dir, const std::string& params_path) {
   for (size_t j = 0; j < unit.size(); ++j) p(0, Eigen::Index(j)) = static_cast<float>(unit[j]);
   RowMatrixF f;
   if (b.architecture.feature_dim > 0) {
-    const auto extractor = make_feature_extractor(b.model, FeatureOptions{});
+    // The features are computed as the training dataset's were (the bundle's feature source).
+    const auto extractor = make_feature_extractor(b.model, feature_options_for_encode(b));
+    check_feature_layout(b, extractor->layout());
     const std::vector<float> features = extractor->extract(m.generate(named.values));
-    if (static_cast<int>(features.size()) != b.architecture.feature_dim)
-      throw Error(fmt::format("default feature options give {} features, the bundle was trained on {}",
-                              features.size(), b.architecture.feature_dim));
     f = Eigen::Map<const RowMatrixF>(features.data(), 1, Eigen::Index(features.size()));
   }
   const RowMatrixF z = encode(b, p, f);
@@ -183,12 +182,15 @@ void run_eval(const EvalArgs& a) {
   const Bundle ours = read_bundle(a.bundle), base = read_bundle(a.baseline);
   if (ours.model != base.model)
     throw Error(fmt::format("bundles are for '{}' and '{}'", ours.model, base.model));
+  // eq. 7 compares both spaces with the features ours was trained on.
+  const FeatureOptions features =
+      ours.architecture.feature_dim > 0 ? feature_options_for_encode(ours) : FeatureOptions{};
   nlohmann::json rows = nlohmann::json::array();
   Series series{"D_N", {}, {}, {200, 40, 40}};
   for (const float density : parse_floats(a.densities, "--densities")) {
     const int n = static_cast<int>(density);
-    const DissimilarityResult d = cumulative_dissimilarity(ours, FeatureOptions{}, n, a.threads);
-    const DissimilarityResult b = cumulative_dissimilarity(base, FeatureOptions{}, n, a.threads);
+    const DissimilarityResult d = cumulative_dissimilarity(ours, features, n, a.threads);
+    const DissimilarityResult b = cumulative_dissimilarity(base, features, n, a.threads);
     const double dn = b.d > 0 ? d.d / b.d : 0.0;
     fmt::print("density {:>2} ({} shapes): D {:.4f}, D_baseline {:.4f}, D_N {:.4f}\n", n, d.samples, d.d, b.d,
                dn);

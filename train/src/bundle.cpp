@@ -83,6 +83,79 @@ std::string activation_name(Activation a) {
   return a == Activation::kTanh ? "tanh" : "linear";
 }
 
+std::string tree_features_name(TreeFeatures t) {
+  return t == TreeFeatures::kLightField ? "light-field" : "front";
+}
+
+json to_json(const FeatureSource& source) {
+  json layout = json::array();
+  for (const FeatureBlock& b : source.layout)
+    layout.push_back({{"name", b.name}, {"offset", b.offset}, {"size", b.size}});
+  json options = nullptr;
+  if (const auto& o = source.options) {
+    const ShapeContextOptions& sc = o->shape_context;
+    const TextonOptions& t = o->textons;
+    options = {{"views", o->views},
+               {"size", o->size},
+               {"tree_features", tree_features_name(o->tree_features)},
+               {"texton_training_shapes", o->texton_training_shapes},
+               {"texton_dictionary", o->texton_dictionary},
+               {"shape_context",
+                {{"points", sc.points},
+                 {"radial_bins", sc.radial_bins},
+                 {"angular_bins", sc.angular_bins},
+                 {"inner_radius", sc.inner_radius},
+                 {"outer_radius", sc.outer_radius},
+                 {"threshold", sc.threshold}}},
+               {"textons",
+                {{"textons", t.textons},
+                 {"seed", t.seed},
+                 {"pixels_per_image", t.pixels_per_image},
+                 {"attempts", t.attempts},
+                 {"threshold", t.threshold}}}};
+  }
+  return {{"layout", layout}, {"options", options}};
+}
+
+FeatureSource feature_source_from(const json& j, const std::string& where) {
+  FeatureSource source;
+  const json layout = field<json>(j, "layout", where);
+  if (!layout.is_array()) throw FormatError(fmt::format("{}: field 'layout' is not an array", where));
+  for (const json& b : layout)
+    source.layout.push_back({field<std::string>(b, "name", where + " layout"),
+                             field<size_t>(b, "offset", where + " layout"),
+                             field<size_t>(b, "size", where + " layout")});
+  const json options = field<json>(j, "options", where);
+  if (options.is_null()) return source;
+  const std::string wo = where + " options";
+  FeatureOptions o;
+  o.views = field<int>(options, "views", wo);
+  o.size = field<int>(options, "size", wo);
+  const auto tree = field<std::string>(options, "tree_features", wo);
+  if (tree != "front" && tree != "light-field")
+    throw FormatError(fmt::format("{}: tree_features '{}' is not 'front' or 'light-field'", wo, tree));
+  o.tree_features = tree == "front" ? TreeFeatures::kFrontRender : TreeFeatures::kLightField;
+  o.texton_training_shapes = field<int>(options, "texton_training_shapes", wo);
+  o.texton_dictionary = field<std::string>(options, "texton_dictionary", wo);
+  const json sc = field<json>(options, "shape_context", wo);
+  const std::string ws = wo + " shape_context";
+  o.shape_context.points = field<int>(sc, "points", ws);
+  o.shape_context.radial_bins = field<int>(sc, "radial_bins", ws);
+  o.shape_context.angular_bins = field<int>(sc, "angular_bins", ws);
+  o.shape_context.inner_radius = field<double>(sc, "inner_radius", ws);
+  o.shape_context.outer_radius = field<double>(sc, "outer_radius", ws);
+  o.shape_context.threshold = field<int>(sc, "threshold", ws);
+  const json t = field<json>(options, "textons", wo);
+  const std::string wt = wo + " textons";
+  o.textons.textons = field<int>(t, "textons", wt);
+  o.textons.seed = field<uint64_t>(t, "seed", wt);
+  o.textons.pixels_per_image = field<int>(t, "pixels_per_image", wt);
+  o.textons.attempts = field<int>(t, "attempts", wt);
+  o.textons.threshold = field<int>(t, "threshold", wt);
+  source.options = o;
+  return source;
+}
+
 RowMatrixF apply(const DenseLayer& layer, const RowMatrixF& x) {
   RowMatrixF y = (x * layer.weight.transpose()).rowwise() + layer.bias.transpose();
   if (layer.activation == Activation::kTanh) y = y.array().tanh();
@@ -177,6 +250,11 @@ void Bundle::validate() const {
                                       latent_max.size(), a.code));
   if (!all_finite(latent_min) || !all_finite(latent_max) || (latent_min.array() > latent_max.array()).any())
     throw ValidationError("bundle: latent box has NaN or min > max");
+  try {
+    feature_source.validate(model, a.feature_dim);
+  } catch (const ValidationError& e) {
+    throw ValidationError(fmt::format("bundle: {}", e.what()));
+  }
 }
 
 void write_bundle(const Bundle& bundle, const std::string& dir) {
@@ -239,6 +317,7 @@ void write_bundle(const Bundle& bundle, const std::string& dir) {
         {"tensors", tensors}}},
       {"history", history},
       {"c_search", c_search},
+      {"features", to_json(bundle.feature_source)},
   };
   write_directory_atomically(dir, [&](const std::string& tmp) {
     write_file_atomically(tmp + "/manifest.json", manifest.dump(1));
@@ -258,9 +337,10 @@ Bundle read_bundle(const std::string& dir) {
   const std::string& w = manifest_path;
   if (field<std::string>(m, "format", w) != kFormatName)
     throw FormatError(fmt::format("{}: format is not '{}'", w, kFormatName));
-  if (const int version = field<int>(m, "version", w); version != kBundleVersion)
+  const int version = field<int>(m, "version", w);
+  if (version != 1 && version != kBundleVersion)
     throw FormatError(
-        fmt::format("{}: version {} is not supported (expected {})", w, version, kBundleVersion));
+        fmt::format("{}: version {} is not supported (expected 1 or {})", w, version, kBundleVersion));
 
   Bundle b;
   b.model = field<std::string>(m, "model", w);
@@ -295,6 +375,7 @@ Bundle read_bundle(const std::string& dir) {
     for (const json& s : field<json>(m, "c_search", w))
       b.c_search.emplace_back(field<double>(s, "c", w + " c_search"),
                               field<double>(s, "objective", w + " c_search"));
+  if (version >= 2) b.feature_source = feature_source_from(field<json>(m, "features", w), w + " features");
   b.architecture.validate();
 
   const json weights = field<json>(m, "weights", w);
@@ -368,6 +449,37 @@ Bundle read_bundle(const std::string& dir, const std::string& expected_spec_hash
   return b;
 }
 
+FeatureOptions feature_options_for_encode(const Bundle& bundle) {
+  if (bundle.feature_source.options) return *bundle.feature_source.options;
+  if (bundle.feature_source.layout.empty()) return FeatureOptions{};  // version 1: the defaults it assumed
+  throw Error(fmt::format(
+      "bundle for '{}' stores a feature layout of {} blocks ('{}', ...) but not the feature "
+      "options that give it; its features cannot be recomputed",
+      bundle.model, bundle.feature_source.layout.size(), bundle.feature_source.layout.front().name));
+}
+
+void check_feature_layout(const Bundle& bundle, const std::vector<FeatureBlock>& layout) {
+  const std::vector<FeatureBlock>& stored = bundle.feature_source.layout;
+  if (stored.empty()) {
+    size_t width = 0;
+    for (const FeatureBlock& b : layout) width += b.size;
+    if (width != static_cast<size_t>(bundle.architecture.feature_dim))
+      throw Error(fmt::format("the feature options give {} features, the bundle was trained on {}", width,
+                              bundle.architecture.feature_dim));
+    return;
+  }
+  for (size_t k = 0; k < std::max(stored.size(), layout.size()); ++k) {
+    const auto describe = [](const std::vector<FeatureBlock>& l, size_t i) {
+      return i < l.size() ? fmt::format("'{}' at {} ({} values)", l[i].name, l[i].offset, l[i].size)
+                          : std::string("nothing");
+    };
+    if (k >= stored.size() || k >= layout.size() || stored[k].name != layout[k].name ||
+        stored[k].offset != layout[k].offset || stored[k].size != layout[k].size)
+      throw Error(fmt::format("feature block {} is {}, the bundle was trained with {}", k,
+                              describe(layout, k), describe(stored, k)));
+  }
+}
+
 RowMatrixF decode_params(const Bundle& bundle, const RowMatrixF& latent) {
   if (latent.cols() != bundle.architecture.code)
     throw Error(fmt::format("decode: latent points have {} coordinates, the bundle has {}", latent.cols(),
@@ -421,11 +533,14 @@ RowMatrixF reconstruct_standardized(const Bundle& bundle, const RowMatrixF& stan
 
 RowMatrixF encode(const Bundle& bundle, const RowMatrixF& params, const RowMatrixF& features) {
   const int p = bundle.architecture.param_dim, f = bundle.architecture.feature_dim;
-  TrainingData data{bundle.model, bundle.spec_hash, params,
+  TrainingData data{bundle.model,
+                    bundle.spec_hash,
+                    params,
                     f > 0 ? (features.size() > 0 ? features
                                                  : RowMatrixF(bundle.input_mean.tail(f).transpose().replicate(
                                                        params.rows(), 1)))
-                          : RowMatrixF()};
+                          : RowMatrixF(),
+                    {}};
   if (params.cols() != p)
     throw Error(fmt::format("encode: {} params given, the bundle has {}", params.cols(), p));
   RowMatrixF x = standardize_inputs(bundle, data);

@@ -1,6 +1,8 @@
 // Training of the organized shape-space autoencoder (Yumer et al. 2015, Figure 5 and eq. 5-6): layer-wise
 // denoising pre-training (Hinton & Salakhutdinov 2006; Vincent et al. 2008), then fine-tuning of the stack.
-// LibTorch does the training behind this header; the result is a torch-free Bundle.
+// LibTorch does the training behind this header, in the plugin libprocspace_torch.so loaded on first use
+// (Debian's libtorch_cpu pulls highgui -> Qt5, which must not be linked into any executable); the result is a
+// torch-free Bundle. Every function marked [plugin] loads it and throws Error when it cannot be loaded.
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -41,21 +43,24 @@ struct TrainProgress {
 using ProgressCallback = std::function<void(const TrainProgress&)>;
 
 // Trains on data (validated) and returns the bundle (architecture from Architecture::from_input, inputs
-// normalized per dimension, latent box from the training codes). Throws ValidationError / Error.
+// normalized per dimension, latent box from the training codes, feature source of the data for
+// params+features). Throws ValidationError / Error. [plugin]
 Bundle train_autoencoder(const TrainingData& data, const TrainOptions& options,
                          const ProgressCallback& progress = {});
 
 // Thread policy (DESIGN.md: oversubscription cost 50x): sets torch intra-op threads and OpenBLAS threads to
 // `threads`, torch inter-op threads to 1 (once per process). Returns whether OpenBLAS was found to set.
+// [plugin]
 bool configure_threads(int threads);
 
 // eq. 5 output weights: 1 on the |p| parameter outputs, c |p| / |f| on the |f| feature outputs.
 Eigen::VectorXf output_weights(int param_dim, int feature_dim, double c);
-// eq. 6 with those weights, as the LibTorch loss computes it: sum_n (1/I) w_n sum_i (t_in - r_in)^2.
+// eq. 6 with those weights, as the LibTorch loss computes it: sum_n (1/I) w_n sum_i (t_in - r_in)^2. [plugin]
 double weighted_reconstruction_error(const RowMatrixF& targets, const RowMatrixF& reconstructions,
                                      const Eigen::VectorXf& weights);
 // The training corruption (through LibTorch): masking noise on the chosen block of standardized inputs
 // (params are columns [0, param_dim), features the rest); the chosen entries are set to 0 (the mean).
+// [plugin]
 RowMatrixF corrupt_inputs(const RowMatrixF& standardized_inputs, int param_dim, DenoiseMode mode,
                           double fraction, uint64_t seed);
 
@@ -64,9 +69,20 @@ struct NamedShape {
   std::string name;  // e.g. "encoder.input_to_h1.weight"
   std::vector<int64_t> shape;
 };
-// The registered parameters of the Encoder and Decoder modules built for `architecture`.
+// The registered parameters of the Encoder and Decoder modules built for `architecture`. [plugin]
 std::vector<NamedShape> torch_parameter_shapes(const Architecture& architecture);
 // Decodes latent points with LibTorch modules loaded from the bundle's weights (to check the Eigen path).
+// [plugin]
 RowMatrixF decode_params_with_torch(const Bundle& bundle, const RowMatrixF& latent);
+
+// The LibTorch plugin. Candidates in order: $PROCSPACE_TORCH_PLUGIN alone when set (an explicit choice is
+// never silently replaced), else libprocspace_torch.so beside /proc/self/exe, then the build tree's.
+inline constexpr const char* kTorchPluginEnv = "PROCSPACE_TORCH_PLUGIN";
+inline constexpr const char* kTorchPluginFile = "libprocspace_torch.so";
+std::vector<std::string> torch_plugin_candidates();
+// Loads the plugin once per process (thread safe; a failed load is retried on the next call) and returns the
+// path it was loaded from. Throws Error listing every candidate tried with its dlerror(), or naming the
+// plugin's ABI version when it is stale (built from other sources than this library).
+std::string load_torch_plugin();
 
 }  // namespace procspace::train

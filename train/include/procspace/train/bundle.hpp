@@ -10,7 +10,7 @@
 
 namespace procspace::train {
 
-inline constexpr int kBundleVersion = 1;
+inline constexpr int kBundleVersion = 2;  // 2 added "features" (layout, options); 1 is still read
 
 // Which input blocks carry masking noise during training (Vincent et al. 2008); the target is always clean.
 enum class DenoiseMode { kFeatures, kParams, kBoth, kNone };
@@ -72,8 +72,10 @@ struct Bundle {
   Eigen::VectorXf latent_max;
   std::vector<HistoryEntry> history;
   std::vector<std::pair<double, double>> c_search;  // (c, objective) in the order tried; empty if c was given
+  FeatureSource feature_source;  // how the feature inputs were computed (empty for params-only, version 1)
 
-  // Throws ValidationError naming the field: sizes, shapes of every layer, NaN, box, scale <= 0.
+  // Throws ValidationError naming the field: sizes, shapes of every layer, NaN, box, scale <= 0, a feature
+  // source that does not fit feature_dim.
   void validate() const;
 };
 
@@ -91,10 +93,18 @@ Bundle read_bundle(const std::string& dir, const std::string& expected_spec_hash
 RowMatrixF decode_params(const Bundle& bundle, const RowMatrixF& latent);
 Eigen::VectorXf decode_params(const Bundle& bundle, const Eigen::VectorXf& latent);
 // Normalized params (and features, or none: then each feature takes its training mean) -> latent points.
+// Features must be computed as feature_source says (see feature_options_for_encode).
 RowMatrixF encode(const Bundle& bundle, const RowMatrixF& params, const RowMatrixF& features = {});
 // Inputs in the network's standardized units (#rows by in) -> standardized reconstruction (#rows by in).
 RowMatrixF reconstruct_standardized(const Bundle& bundle, const RowMatrixF& standardized_inputs);
 // Raw [p; f] rows (f dropped for InputMode::kParams) -> standardized network inputs.
 RowMatrixF standardize_inputs(const Bundle& bundle, const TrainingData& data);
+
+// The FeatureOptions that compute this bundle's feature inputs: the stored ones, or for a version 1 bundle
+// (no feature source) FeatureOptions{}. Throws Error when the bundle has a layout but no options for it.
+FeatureOptions feature_options_for_encode(const Bundle& bundle);
+// Throws Error naming the first block that differs when `layout` (an extractor's) is not the bundle's
+// (for a bundle without a stored layout: only the total width is checked against feature_dim).
+void check_feature_layout(const Bundle& bundle, const std::vector<FeatureBlock>& layout);
 
 }  // namespace procspace::train

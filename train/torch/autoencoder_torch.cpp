@@ -1,5 +1,6 @@
-// The only LibTorch translation unit of train/: modules, train_epoch/evaluate, layer-wise training.
-#include "procspace/train/autoencoder.hpp"
+// The only LibTorch translation unit of train/ (compiled into the plugin libprocspace_torch.so): modules,
+// train_epoch/evaluate, layer-wise training.
+#include "autoencoder_torch.hpp"
 
 #include <dlfcn.h>
 #include <fmt/format.h>
@@ -153,18 +154,7 @@ void column_statistics(const RowMatrixF& x, Eigen::VectorXf& mean, Eigen::Vector
 
 }  // namespace
 
-void TrainOptions::validate() const {
-  if (!(noise_fraction >= 0.0 && noise_fraction < 1.0))
-    throw Error(fmt::format("noise fraction {} is outside [0, 1)", noise_fraction));
-  if (!(c >= 0.0) || !std::isfinite(c)) throw Error(fmt::format("c = {} must be finite and >= 0", c));
-  if (code != 2 && code != 3) throw Error(fmt::format("bottleneck size {} must be 2 or 3", code));
-  if (pretrain_epochs < 0 || finetune_epochs < 1) throw Error("epochs must be >= 1 (pre-training >= 0)");
-  if (batch_size < 1) throw Error(fmt::format("batch size {} must be >= 1", batch_size));
-  if (!(learning_rate > 0.0)) throw Error(fmt::format("learning rate {} must be > 0", learning_rate));
-  if (!(validation_fraction >= 0.0 && validation_fraction < 0.9))
-    throw Error(fmt::format("validation fraction {} is outside [0, 0.9)", validation_fraction));
-  if (threads < 1) throw Error(fmt::format("threads {} must be >= 1", threads));
-}
+namespace torch_backend {
 
 bool configure_threads(int threads) {
   static std::once_flag interop_once;
@@ -174,13 +164,6 @@ bool configure_threads(int threads) {
   auto* set_blas = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
   if (set_blas != nullptr) set_blas(threads);
   return set_blas != nullptr;
-}
-
-Eigen::VectorXf output_weights(int param_dim, int feature_dim, double c) {
-  Eigen::VectorXf w = Eigen::VectorXf::Ones(param_dim + feature_dim);
-  // eq. 5: w_n = c |p| / |f| on feature outputs.
-  if (feature_dim > 0) w.tail(feature_dim).setConstant(static_cast<float>(c * param_dim / feature_dim));
-  return w;
 }
 
 double weighted_reconstruction_error(const RowMatrixF& targets, const RowMatrixF& reconstructions,
@@ -362,4 +345,5 @@ Bundle train_autoencoder(const TrainingData& data, const TrainOptions& options,
   return bundle;
 }
 
+}  // namespace torch_backend
 }  // namespace procspace::train
