@@ -30,3 +30,8 @@ if(TARGET procspace_features AND Qt6Gui_FOUND AND Qt6OpenGL_FOUND)
   gtest_discover_tests(procspace_features_qt_tests DISCOVERY_TIMEOUT 60
                        WORKING_DIRECTORY ${PROJECT_BINARY_DIR} PROPERTIES LABELS features)
 endif()
+
+# The explorer's screenshot test runs the real procspace-explorer binary.
+if(TARGET procspace_explorer_tests AND TARGET procspace-explorer)
+  add_dependencies(procspace_explorer_tests procspace-explorer)
+endif()

@@ -1,0 +1,10 @@
+// The explorer application: command line parsing and the main loop (explorer/main.cpp only calls this).
+#pragma once
+
+namespace procspace::explorer {
+
+// procspace-explorer [BUNDLE] [--session FILE] [--log FILE] [--screenshot FILE.png [--size WxH]] [--bench]
+// Returns the process exit code.
+int run_explorer(int argc, char** argv);
+
+}  // namespace procspace::explorer

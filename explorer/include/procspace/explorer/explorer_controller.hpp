@@ -1,0 +1,92 @@
+// The explorer's view model: the undoable ExplorerState, the latent navigator and the interaction log.
+// Every change goes through the QUndoStack as a StateCommand (before/after states), so undo restores the
+// exact state; widgets only call these slots and repaint on stateChanged(). No widget code here.
+#pragma once
+#include <QObject>
+#include <QString>
+#include <QUndoCommand>
+#include <QUndoStack>
+#include <memory>
+
+#include "procspace/explorer/barycentric.hpp"
+#include "procspace/explorer/interaction_log.hpp"
+#include "procspace/explorer/latent_navigator.hpp"
+#include "procspace/explorer/model_space.hpp"
+#include "procspace/explorer/session.hpp"
+
+namespace procspace::explorer {
+
+class ExplorerController;
+
+// Sets the controller to `after` on redo and to `before` on undo. Commands with the same merge key (one
+// drag, one slider gesture) merge into a single undo step.
+class StateCommand : public QUndoCommand {
+ public:
+  StateCommand(ExplorerController* controller, const QString& text, ExplorerState before, ExplorerState after,
+               uint64_t merge_key = 0);
+  void undo() override;
+  void redo() override;
+  int id() const override { return merge_key_ == 0 ? -1 : 1; }
+  bool mergeWith(const QUndoCommand* other) override;
+
+ private:
+  ExplorerController* controller_;
+  ExplorerState before_;
+  ExplorerState after_;
+  uint64_t merge_key_;
+};
+
+class ExplorerController : public QObject {
+  Q_OBJECT
+ public:
+  // `log` may be null (no logging); it must outlive the controller.
+  ExplorerController(std::shared_ptr<const ModelSpace> space, InteractionLog* log, QObject* parent = nullptr);
+
+  const ModelSpace& space() const { return *space_; }
+  std::shared_ptr<const ModelSpace> sharedSpace() const { return space_; }
+  const ExplorerState& state() const { return state_; }
+  const LatentNavigator& navigator() const { return navigator_; }
+  QUndoStack* undoStack() { return &undo_; }
+  InteractionLog* log() const { return log_; }
+
+  // A key for mergeable commands: call once at the start of a drag or slider gesture.
+  uint64_t beginGesture() { return ++gesture_; }
+
+  void move(Move move);  // one arrow press
+  void setCurrent(const Eigen::VectorXf& z, const QString& text, const QString& pane, uint64_t merge_key = 0);
+  void setStep(double fraction);
+  void saveCurrent(const QString& name);
+  void renameSaved(int index, const QString& name);
+  void removeSaved(int index);
+  void jumpToSaved(int index);
+  void randomize(uint64_t seed);  // uniform in the latent box
+  // The interpolation pane: sum_i w_i z_i over the saved models.
+  void blendSaved(const std::vector<double>& weights, uint64_t merge_key);
+  void setSliders(const std::vector<double>& unit, uint64_t merge_key);
+  // Sliders -> latent navigation: encodes the slider params to the nearest latent point (undoable).
+  Reconstruction slidersToLatent();
+
+  // Replaces the whole state without an undo entry (opening a session) and clears the undo stack.
+  void resetState(const ExplorerState& state);
+  // Used by StateCommand: sets the state, emits stateChanged().
+  void applyState(const ExplorerState& state);
+  void logAction(const QString& pane, const QString& action);
+
+ signals:
+  void stateChanged();
+  // An error the UI should show (e.g. the log could not be written); the state is unchanged.
+  void failed(const QString& message);
+
+ private:
+  void push(const QString& text, const QString& pane, ExplorerState after, uint64_t merge_key = 0);
+  std::shared_ptr<const ModelSpace> space_;
+  InteractionLog* log_;
+  LatentNavigator navigator_;
+  ExplorerState state_;
+  QUndoStack undo_;
+  uint64_t gesture_ = 0;
+};
+
+QString moveName(Move move);  // "+X", "-Z", ...
+
+}  // namespace procspace::explorer

@@ -1,0 +1,130 @@
+// The explorer's small widgets: the central model view, an arrow with its two thumbnails, the
+// interpolation polygon and the parametric positioning frame. They paint and forward input; the
+// barycentric weights and latent state come from the logic classes.
+#pragma once
+#include <QImage>
+#include <QLabel>
+#include <QToolButton>
+#include <QWidget>
+
+#include "procspace/explorer/barycentric.hpp"
+#include "procspace/explorer/latent_navigator.hpp"
+#include "procspace/explorer/render_worker.hpp"
+
+namespace procspace::explorer {
+
+// Colours of the latent axes (Figure 2): red, green, blue.
+QColor axisColor(int axis);
+
+// Shows the rendered image of the current model; drag to orbit, wheel to zoom, double-click to reset.
+class MeshView : public QWidget {
+  Q_OBJECT
+ public:
+  explicit MeshView(QWidget* parent = nullptr);
+  void setImage(const QImage& image);
+  void setMessage(const QString& message);  // shown instead of the image (loading, errors)
+  const Orbit& orbit() const { return orbit_; }
+  QSize renderSize() const;  // device pixels
+  bool hasImage() const { return !image_.isNull(); }
+  QSize sizeHint() const override { return {520, 520}; }
+
+ public slots:
+  void resetView();
+
+ signals:
+  void orbitChanged();
+  void resized();
+
+ protected:
+  void paintEvent(QPaintEvent*) override;
+  void mousePressEvent(QMouseEvent*) override;
+  void mouseMoveEvent(QMouseEvent*) override;
+  void mouseDoubleClickEvent(QMouseEvent*) override;
+  void wheelEvent(QWheelEvent*) override;
+  void resizeEvent(QResizeEvent*) override;
+
+ private:
+  QImage image_;
+  QString message_;
+  Orbit orbit_;
+  QPoint last_;
+};
+
+// One arrow (a latent axis and direction) with the "next" and "last" model thumbnails beside it.
+class ArrowTile : public QWidget {
+  Q_OBJECT
+ public:
+  ArrowTile(Move move, const QString& shortcutText, QWidget* parent = nullptr);
+  Move move() const { return move_; }
+  void setThumbnails(const QImage& next, const QImage& last);
+  void setNext(const QImage& image);
+  void setLast(const QImage& image);
+  void setAtEdge(bool atEdge);
+  static constexpr int kThumbSize = 96;
+
+ signals:
+  void pressed(procspace::explorer::Move move);
+
+ private:
+  Move move_;
+  QToolButton* button_;
+  QLabel* next_;
+  QLabel* last_;
+};
+
+// Saved models at the corners of a regular polygon; dragging the handle inside emits the generalized
+// barycentric weights of its position (Yumer et al. 2015, Figure 3).
+class InterpolationPane : public QWidget {
+  Q_OBJECT
+ public:
+  explicit InterpolationPane(QWidget* parent = nullptr);
+  void setModels(const QStringList& names, const QList<QImage>& thumbnails);
+  void setKind(BarycentricKind kind) { kind_ = kind; }
+  // Moves the handle to polygon coordinates (clamped), emitting weights as a drag would.
+  void dragTo(const Eigen::Vector2d& position);
+  int modelCount() const { return int(names_.size()); }
+  QSize sizeHint() const override { return {320, 300}; }
+
+ signals:
+  void dragStarted();
+  void weightsChanged(const std::vector<double>& weights);
+
+ protected:
+  void paintEvent(QPaintEvent*) override;
+  void mousePressEvent(QMouseEvent*) override;
+  void mouseMoveEvent(QMouseEvent*) override;
+
+ private:
+  QPointF toWidget(const Eigen::Vector2d& p) const;
+  Eigen::Vector2d fromWidget(const QPointF& p) const;
+  QStringList names_;
+  QList<QImage> thumbnails_;
+  Polygon polygon_;
+  Eigen::Vector2d handle_ = Eigen::Vector2d::Zero();
+  BarycentricKind kind_ = BarycentricKind::kMeanValue;
+};
+
+// The latent box as a rotatable 3D frame with RGB axes and the current point (a painter projection).
+class PositioningPane : public QWidget {
+  Q_OBJECT
+ public:
+  explicit PositioningPane(QWidget* parent = nullptr);
+  void setBox(const LatentBox& box);
+  void setPoint(const Eigen::VectorXf& z);
+  QSize sizeHint() const override { return {300, 260}; }
+
+ protected:
+  void paintEvent(QPaintEvent*) override;
+  void mousePressEvent(QMouseEvent*) override;
+  void mouseMoveEvent(QMouseEvent*) override;
+
+ private:
+  QPointF project(const Eigen::Vector3d& unitCube) const;
+  LatentBox box_;
+  Eigen::VectorXf point_;
+  double yaw_ = -35.0;
+  double pitch_ = 20.0;
+  QPoint last_;
+};
+
+}  // namespace procspace::explorer

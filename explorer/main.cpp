@@ -1,0 +1,6 @@
+// procspace-explorer [BUNDLE] [--session FILE] [--screenshot FILE.png [--size WxH]] [--bench]
+#include "procspace/explorer/app.hpp"
+
+int main(int argc, char** argv) {
+  return procspace::explorer::run_explorer(argc, argv);
+}

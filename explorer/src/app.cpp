@@ -1,0 +1,123 @@
+#include "procspace/explorer/app.hpp"
+
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QDir>
+#include <QElapsedTimer>
+#include <QFileInfo>
+#include <QRegularExpression>
+#include <QStandardPaths>
+#include <QTimer>
+#include <cstdio>
+
+#include "procspace/explorer/main_window.hpp"
+
+namespace procspace::explorer {
+namespace {
+
+// Polls until the window is idle (main view current, thumbnails done) twice in a row, then calls done(true);
+// done(false) after timeoutMs.
+void whenIdle(MainWindow* window, int timeoutMs, std::function<void(bool)> done) {
+  auto* timer = new QTimer(window);
+  auto* clock = new QElapsedTimer;
+  clock->start();
+  auto streak = std::make_shared<int>(0);
+  QObject::connect(timer, &QTimer::timeout, window, [=] {
+    *streak = window->isIdle() ? *streak + 1 : 0;
+    const bool timedOut = clock->elapsed() > timeoutMs;
+    if (*streak >= 3 || timedOut) {
+      timer->stop();
+      timer->deleteLater();
+      delete clock;
+      done(!timedOut);
+    }
+  });
+  timer->start(50);
+}
+
+}  // namespace
+
+int run_explorer(int argc, char** argv) {
+  QApplication app(argc, argv);
+  QApplication::setApplicationName("procspace-explorer");
+  QApplication::setOrganizationName("ProcSpace");
+
+  QCommandLineParser parser;
+  parser.setApplicationDescription(
+      "Navigate the latent space of a procedural model (Yumer et al. 2015): arrows, thumbnails, "
+      "interpolation between saved models, and the conventional sliders.");
+  parser.addHelpOption();
+  parser.addPositionalArgument("bundle", "trained bundle folder (default: the shipped Containers bundle)",
+                               "[BUNDLE]");
+  QCommandLineOption session("session", "open an exploration session file", "FILE");
+  QCommandLineOption log("log", "interaction log (SQLite) to append to", "FILE");
+  QCommandLineOption noLog("no-log", "do not write an interaction log");
+  QCommandLineOption screenshot("screenshot", "render the window after loading to FILE.png and exit",
+                                "FILE.png");
+  QCommandLineOption size("size", "window size for --screenshot / --bench (default 1600x1000)", "WxH",
+                          "1600x1000");
+  QCommandLineOption bench("bench", "print latency figures measured in the running window and exit");
+  parser.addOptions({session, log, noLog, screenshot, size, bench});
+  parser.process(app);
+
+  WindowOptions options;
+  if (!parser.isSet(noLog))
+    options.logPath = parser.isSet(log) ? parser.value(log)
+                                        : QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) +
+                                              "/interactions.sqlite";
+  const QRegularExpressionMatch m = QRegularExpression("^(\\d+)x(\\d+)$").match(parser.value(size));
+  if (!m.hasMatch()) {
+    std::fprintf(stderr, "procspace-explorer: --size must be WxH, e.g. 1600x1000, got '%s'\n",
+                 qPrintable(parser.value(size)));
+    return 2;
+  }
+  const QSize windowSize(m.captured(1).toInt(), m.captured(2).toInt());
+  const bool batch = parser.isSet(screenshot) || parser.isSet(bench);
+
+  MainWindow window(options);
+  window.resize(windowSize);
+  window.show();
+  const QStringList positional = parser.positionalArguments();
+  const QString bundle = positional.isEmpty() ? QString(PROCSPACE_DEFAULT_BUNDLE) : positional.first();
+  QString error;
+  if (parser.isSet(session))
+    error = window.openSession(parser.value(session), batch);
+  else
+    error = window.openBundle(bundle, batch);
+  if (batch && !error.isEmpty()) return 2;
+
+  if (parser.isSet(bench)) {
+    int rc = 0;
+    QTimer::singleShot(0, &window, [&] {
+      rc = window.runBench();
+      app.exit(rc);
+    });
+    return app.exec();
+  }
+  if (parser.isSet(screenshot)) {
+    const QString path = parser.value(screenshot);
+    whenIdle(&window, 120000, [&, path](bool idle) {
+      if (!idle) {
+        std::fprintf(stderr, "procspace-explorer: the window did not finish rendering within 120 s\n");
+        app.exit(3);
+        return;
+      }
+      QApplication::processEvents();
+      const QPixmap pixmap = window.grab();
+      const QString tmp = path + ".tmp.png";  // written then renamed (atomic, like every file we write)
+      if (!pixmap.save(tmp, "PNG") || (QFile::exists(path) && !QFile::remove(path)) ||
+          !QFile::rename(tmp, path)) {
+        QFile::remove(tmp);
+        std::fprintf(stderr, "procspace-explorer: cannot write the screenshot %s\n", qPrintable(path));
+        app.exit(2);
+        return;
+      }
+      std::printf("screenshot: %s (%dx%d)\n", qPrintable(path), pixmap.width(), pixmap.height());
+      app.exit(0);
+    });
+    return app.exec();
+  }
+  return app.exec();
+}
+
+}  // namespace procspace::explorer

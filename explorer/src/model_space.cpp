@@ -1,0 +1,93 @@
+#include "procspace/explorer/model_space.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "procspace/models/error.hpp"
+
+namespace procspace::explorer {
+
+std::vector<ParamGroup> group_params(const ParamSpec& spec) {
+  std::vector<ParamGroup> groups;
+  for (size_t i = 0; i < spec.size(); ++i) {
+    const std::string& name = spec[i].name;
+    const size_t dot = name.find('.');
+    const std::string group = dot == std::string::npos ? std::string("general") : name.substr(0, dot);
+    auto it =
+        std::find_if(groups.begin(), groups.end(), [&](const ParamGroup& g) { return g.name == group; });
+    if (it == groups.end()) {
+      groups.push_back({group, {}});
+      it = groups.end() - 1;
+    }
+    it->indices.push_back(i);
+  }
+  return groups;
+}
+
+std::shared_ptr<const ModelSpace> ModelSpace::open(const std::string& bundle_dir) {
+  return std::make_shared<const ModelSpace>(train::read_bundle(bundle_dir), bundle_dir);
+}
+
+ModelSpace::ModelSpace(train::Bundle bundle, std::string bundle_dir)
+    : bundle_(std::move(bundle)), dir_(std::move(bundle_dir)) {
+  bundle_.validate();
+  model_ = &procspace::model(bundle_.model);
+  const std::string hash = model_->spec().hash();
+  if (bundle_.spec_hash != hash)
+    throw FormatError(fmt::format(
+        "bundle {} was trained on a '{}' spec with hash {}, but this build's '{}' spec has hash {}: the "
+        "parameters changed since training, retrain the bundle",
+        dir_, bundle_.model, bundle_.spec_hash, bundle_.model, hash));
+  if (bundle_.architecture.param_dim != static_cast<int>(model_->spec().size()))
+    throw FormatError(fmt::format("bundle {} decodes {} params, the '{}' model has {}", dir_,
+                                  bundle_.architecture.param_dim, bundle_.model, model_->spec().size()));
+  box_ = {bundle_.latent_min, bundle_.latent_max};
+  box_.validate();
+}
+
+std::vector<double> ModelSpace::decode_unit(const Eigen::VectorXf& z) const {
+  const Eigen::VectorXf p = train::decode_params(bundle_, z);
+  std::vector<double> unit(static_cast<size_t>(p.size()));
+  for (Eigen::Index i = 0; i < p.size(); ++i)
+    unit[static_cast<size_t>(i)] = std::clamp(double(p[i]), 0.0, 1.0);
+  return unit;
+}
+
+Params ModelSpace::decode(const Eigen::VectorXf& z) const {
+  return spec().denormalize(decode_unit(z));
+}
+
+Mesh ModelSpace::generate(const Params& raw) const {
+  return model_->generate(raw);
+}
+
+Eigen::VectorXf ModelSpace::encode_unit(const std::vector<double>& unit) const {
+  if (unit.size() != spec().size())
+    throw ParamError(fmt::format("encode: {} params given, the '{}' model has {}", unit.size(), bundle_.model,
+                                 spec().size()));
+  train::RowMatrixF row(1, static_cast<Eigen::Index>(unit.size()));
+  for (size_t i = 0; i < unit.size(); ++i) row(0, static_cast<Eigen::Index>(i)) = static_cast<float>(unit[i]);
+  const train::RowMatrixF z = train::encode(bundle_, row);
+  return box_.clamp(z.row(0).transpose());
+}
+
+Reconstruction ModelSpace::reconstruct(const std::vector<double>& unit) const {
+  Reconstruction r;
+  r.latent = encode_unit(unit);
+  r.unit_params = decode_unit(r.latent);
+  double sum = 0.0;
+  for (size_t i = 0; i < unit.size(); ++i) {
+    const double d = std::abs(r.unit_params[i] - unit[i]);
+    sum += d * d;
+    if (d > r.max_abs || r.worst_param.empty()) {
+      r.max_abs = d;
+      r.worst_param = spec()[i].name;
+    }
+  }
+  r.rms = unit.empty() ? 0.0 : std::sqrt(sum / double(unit.size()));
+  return r;
+}
+
+}  // namespace procspace::explorer

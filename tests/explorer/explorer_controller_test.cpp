@@ -1,0 +1,173 @@
+#include "procspace/explorer/explorer_controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include "test_vectors.hpp"
+
+#include <filesystem>
+
+#include "procspace/models/atomic_file.hpp"
+#include "procspace/models/error.hpp"
+#include "test_bundle.hpp"
+
+namespace procspace::explorer {
+namespace {
+
+std::string out_dir(const std::string& name) {
+  const std::string dir = std::string(PROCSPACE_BINARY_DIR) + "/test_out/explorer_controller/" + name;
+  std::filesystem::create_directories(std::filesystem::path(dir).parent_path());
+  return dir;
+}
+
+std::shared_ptr<const ModelSpace> test_space() {
+  static const std::shared_ptr<const ModelSpace> space =
+      std::make_shared<const ModelSpace>(testing::make_test_bundle(), "test-bundle");
+  return space;
+}
+
+TEST(ExplorerController, UndoRedoRestoreExactStates) {
+  ExplorerController c(test_space(), nullptr);
+  std::vector<ExplorerState> states = {c.state()};
+  c.move({0, 1});
+  states.push_back(c.state());
+  c.setStep(0.25);
+  states.push_back(c.state());
+  c.move({2, -1});
+  states.push_back(c.state());
+  c.saveCurrent("first");
+  states.push_back(c.state());
+  c.randomize(42);
+  states.push_back(c.state());
+  c.saveCurrent("second");
+  states.push_back(c.state());
+  c.renameSaved(0, "renamed");
+  states.push_back(c.state());
+  c.blendSaved({0.5, 0.5}, c.beginGesture());
+  states.push_back(c.state());
+  c.jumpToSaved(1);
+  states.push_back(c.state());
+  c.removeSaved(0);
+  states.push_back(c.state());
+  std::vector<double> sliders = test_space()->decode_unit(c.state().current);
+  sliders[0] = 0.0;
+  c.setSliders(sliders, c.beginGesture());
+  states.push_back(c.state());
+  c.slidersToLatent();
+  states.push_back(c.state());
+  ASSERT_EQ(c.undoStack()->count(), int(states.size()) - 1);
+  for (size_t i = states.size() - 1; i > 0; --i) {
+    c.undoStack()->undo();
+    EXPECT_TRUE(c.state() == states[i - 1]) << "after undoing step " << i;
+    EXPECT_EQ(c.navigator().current(), states[i - 1].current);
+  }
+  for (size_t i = 1; i < states.size(); ++i) {
+    c.undoStack()->redo();
+    EXPECT_TRUE(c.state() == states[i]) << "after redoing step " << i;
+  }
+}
+
+TEST(ExplorerController, OneDragIsOneUndoStep) {
+  ExplorerController c(test_space(), nullptr);
+  c.randomize(1);
+  c.saveCurrent("a");
+  c.randomize(2);
+  c.saveCurrent("b");
+  const ExplorerState before = c.state();
+  const int count = c.undoStack()->count();
+  const uint64_t drag = c.beginGesture();
+  for (double t = 0.1; t < 1.0; t += 0.1) c.blendSaved({1.0 - t, t}, drag);
+  EXPECT_EQ(c.undoStack()->count(), count + 1);
+  c.undoStack()->undo();
+  EXPECT_TRUE(c.state() == before);
+}
+
+TEST(ExplorerController, MovesStayInTheBoxAndEdgeMovesAddNoStep) {
+  ExplorerController c(test_space(), nullptr);
+  c.setStep(1.0);
+  c.move({1, 1});
+  EXPECT_NEAR(c.state().current[1], test_space()->box().max[1], 1e-6f);
+  const int count = c.undoStack()->count();
+  c.move({1, 1});  // already at the edge: nothing changes, nothing to undo
+  EXPECT_EQ(c.undoStack()->count(), count);
+  EXPECT_THROW(c.setStep(0.0), Error);
+  EXPECT_THROW(c.saveCurrent("  "), Error);
+  EXPECT_THROW(c.removeSaved(3), Error);
+}
+
+TEST(ExplorerController, ChangesAreLogged) {
+  const std::string path = out_dir("log.sqlite");
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
+  InteractionLog log(path, "s1");
+  ExplorerController c(test_space(), &log);
+  c.move({0, -1});
+  c.saveCurrent("kept");
+  const auto rows = log.rows();
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].pane, "navigation");
+  EXPECT_EQ(rows[0].action, "Move -X");
+  EXPECT_EQ(rows[1].pane, "gallery");
+  ASSERT_EQ(rows[0].latent.size(), 3u);
+  EXPECT_NEAR(rows[0].latent[0], c.state().current[0], 1e-6f);
+  EXPECT_EQ(rows[0].params.size(), test_space()->spec().size());
+}
+
+TEST(ExplorerController, ResetStateValidatesAndClearsUndo) {
+  ExplorerController c(test_space(), nullptr);
+  c.move({0, 1});
+  ExplorerState s;
+  s.current = vec3(0.1f, 0.2f, 0.3f);
+  s.step = 0.2;
+  c.resetState(s);
+  EXPECT_EQ(c.undoStack()->count(), 0);
+  EXPECT_TRUE(c.state() == s);
+  s.current = Eigen::VectorXf::Zero(2);
+  EXPECT_THROW(c.resetState(s), ValidationError);
+}
+
+TEST(ModelSpace, DecodeEncodeAndReconstruction) {
+  const auto space = test_space();
+  const Eigen::VectorXf z = space->box().center();
+  const std::vector<double> unit = space->decode_unit(z);
+  ASSERT_EQ(unit.size(), space->spec().size());
+  for (double u : unit) {
+    EXPECT_GE(u, 0.0);
+    EXPECT_LE(u, 1.0);
+  }
+  EXPECT_NO_THROW(space->spec().validate(space->decode(z)));
+  const Reconstruction r = space->reconstruct(unit);
+  EXPECT_TRUE(space->box().contains(r.latent));
+  EXPECT_GE(r.rms, 0.0);
+  EXPECT_GE(r.max_abs, r.rms - 1e-12);
+  EXPECT_FALSE(r.worst_param.empty());
+  EXPECT_FALSE(space->generate(space->decode(z)).empty());
+}
+
+TEST(ModelSpace, GroupsFollowTheDottedPrefix) {
+  const auto groups = group_params(test_space()->spec());
+  size_t total = 0;
+  for (const ParamGroup& g : groups) {
+    total += g.indices.size();
+    for (size_t i : g.indices) EXPECT_EQ(test_space()->spec()[i].name.rfind(g.name + ".", 0), 0u);
+  }
+  EXPECT_EQ(total, test_space()->spec().size());
+  EXPECT_GT(groups.size(), 1u);
+}
+
+TEST(ModelSpace, MismatchedOrDamagedBundlesSayWhatIsWrong) {
+  train::Bundle b = testing::make_test_bundle();
+  b.spec_hash = "0123456789abcdef";
+  try {
+    ModelSpace(b, "stale");
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("retrain"), std::string::npos) << e.what();
+  }
+  const std::string dir = out_dir("damaged_bundle");
+  testing::write_test_bundle(dir);
+  write_file_atomically(dir + "/weights.bin", "short");
+  EXPECT_THROW(ModelSpace::open(dir), Error);
+  EXPECT_THROW(ModelSpace::open(out_dir("missing_bundle")), Error);
+}
+
+}  // namespace
+}  // namespace procspace::explorer
