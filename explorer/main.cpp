@@ -1,4 +1,4 @@
-// procspace-explorer [BUNDLE] [--session FILE] [--screenshot FILE.png [--size WxH]] [--bench]
+// procspace-explorer [BUNDLE] [--session-file FILE] [--screenshot FILE.png [--size WxH]] [--bench]
 #include "procspace/explorer/app.hpp"
 
 int main(int argc, char** argv) {

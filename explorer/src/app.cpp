@@ -49,7 +49,8 @@ int run_explorer(int argc, char** argv) {
   parser.addHelpOption();
   parser.addPositionalArgument("bundle", "trained bundle folder (default: the shipped Containers bundle)",
                                "[BUNDLE]");
-  QCommandLineOption session("session", "open an exploration session file", "FILE");
+  // Not "--session": QGuiApplication takes -session for X session management.
+  QCommandLineOption session("session-file", "open an exploration session file", "FILE");
   QCommandLineOption log("log", "interaction log (SQLite) to append to", "FILE");
   QCommandLineOption noLog("no-log", "do not write an interaction log");
   QCommandLineOption screenshot("screenshot", "render the window after loading to FILE.png and exit",

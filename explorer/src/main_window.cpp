@@ -128,6 +128,8 @@ void MainWindow::buildUi() {
   gallery_->setIconSize(QSize(ArrowTile::kThumbSize, ArrowTile::kThumbSize));
   gallery_->setResizeMode(QListView::Adjust);
   gallery_->setMovement(QListView::Static);
+  gallery_->setGridSize(QSize(ArrowTile::kThumbSize + 16, ArrowTile::kThumbSize + 24));
+  gallery_->setWordWrap(true);
   gallery_->setMinimumHeight(140);
   auto* saveButton = new QPushButton("Save");
   auto* renameButton = new QPushButton("Rename");
@@ -708,8 +710,9 @@ int MainWindow::runBench() {
       "arrow press -> all 12 thumbnails refreshed (median %.0f new, rest cached): median %.1f ms, p90 %.1f "
       "ms\n",
       median(renderedD), median(thumbs), percentile(thumbs, 0.9));
-  std::printf("12 thumbnails from an empty cache: median %.1f ms, p90 %.1f ms\n", median(cold),
-              percentile(cold, 0.9));
+  std::printf(
+      "12 thumbnails re-rendered (image cache cleared, meshes still cached): median %.1f ms, p90 %.1f ms\n",
+      median(cold), percentile(cold, 0.9));
 
   // Interpolation: four saved models, the handle dragged around a circle at 60 input events per second.
   for (int i = 0; i < 4; ++i) {

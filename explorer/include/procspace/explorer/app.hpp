@@ -3,8 +3,8 @@
 
 namespace procspace::explorer {
 
-// procspace-explorer [BUNDLE] [--session FILE] [--log FILE] [--screenshot FILE.png [--size WxH]] [--bench]
-// Returns the process exit code.
+// procspace-explorer [BUNDLE] [--session-file FILE] [--log FILE] [--screenshot FILE.png [--size WxH]]
+// [--bench] Returns the process exit code.
 int run_explorer(int argc, char** argv);
 
 }  // namespace procspace::explorer
