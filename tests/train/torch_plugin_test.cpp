@@ -101,5 +101,14 @@ TEST(TorchPlugin, LoadsOnceAndAnswersFromLibTorch) {
   EXPECT_EQ(torch_parameter_shapes(Architecture::from_input(4, 0)).size(), 12u);
 }
 
+// The plugin is loaded RTLD_LOCAL, so OpenBLAS (a dependency of libtorch_cpu) is not in the global scope;
+// configure_threads must still find openblas_set_num_threads (DESIGN.md: oversubscription cost 50x).
+TEST(TorchPlugin, ConfigureThreadsReachesTheOpenBlasLibTorchLoaded) {
+  load_torch_plugin();
+  if (!mapped("libopenblas"))
+    GTEST_SKIP() << "libtorch_cpu resolved its BLAS to another library than OpenBLAS";
+  EXPECT_TRUE(configure_threads(1));
+}
+
 }  // namespace
 }  // namespace procspace::train
