@@ -39,6 +39,7 @@ constexpr int kMaxBaseSplits = 4;
 constexpr std::array<float, kLevels> kStemBudget{1, 120, 500, 1000};
 constexpr float kLeafBudget = 4000;
 constexpr float kMaxLeafEnlargement = 2.5f;
+constexpr int kPruneSamples = 24;  // chord segments of the pruning measure
 constexpr uint64_t kRootSeed = 0x7265E5B1D0C0FFEEULL;
 
 enum Kind : uint64_t { kChild = 1, kClone = 2, kBaseClone = 3, kLeaf = 4 };
@@ -235,33 +236,26 @@ float envelope_margin(const Vector3f& q, const Context& c) {
   return p.prune_width * h * ratio - std::hypot(q.x(), q.z());
 }
 
-// Continuous pruning: the stem is scaled about its base so its tip meets the envelope (the first crossing
-// along the chord, by bisection closed with a linear step), blended by prune.ratio.
+// Continuous pruning: the stem is scaled about its base by the fraction of its chord inside the W&P envelope
+// (margins at kPruneSamples + 1 points, linear in between), blended by prune.ratio. With one crossing this
+// is where the tip meets the envelope; unlike the first crossing, the measure has no jump when the chord
+// grazes the envelope or re-enters it.
 float prune_factor(const Stem& s, const Context& c) {
   if (c.p.prune_ratio <= 0) return 1.0f;
   const Vector3f tip = s.points.back();
-  float inside = 1.0f;
-  const float m_tip = envelope_margin(tip, c), m_base = envelope_margin(s.origin, c);
-  if (m_tip < 0) {
-    if (m_base <= 0) {
-      inside = 0;
-    } else {
-      float lo = 0, hi = 1, m_lo = m_base, m_hi = m_tip;
-      for (int it = 0; it < 12; ++it) {
-        const float mid = 0.5f * (lo + hi);
-        const float m = envelope_margin(s.origin + mid * (tip - s.origin), c);
-        if (m > 0) {
-          lo = mid;
-          m_lo = m;
-        } else {
-          hi = mid;
-          m_hi = m;
-        }
-      }
-      inside = lo + (hi - lo) * m_lo / (m_lo - m_hi);
-    }
+  float inside = 0, m0 = envelope_margin(s.origin, c);
+  for (int i = 1; i <= kPruneSamples; ++i) {
+    const float t = static_cast<float>(i) / static_cast<float>(kPruneSamples);
+    const float m1 = envelope_margin(s.origin + t * (tip - s.origin), c);
+    if (m0 > 0 && m1 > 0)
+      inside += 1.0f;
+    else if (m0 > 0)
+      inside += m0 / (m0 - m1);
+    else if (m1 > 0)
+      inside += m1 / (m1 - m0);
+    m0 = m1;
   }
-  return 1.0f - c.p.prune_ratio + c.p.prune_ratio * inside;
+  return 1.0f - c.p.prune_ratio + c.p.prune_ratio * inside / static_cast<float>(kPruneSamples);
 }
 
 void compute_radii(Stem& s, const Context& c) {
@@ -310,7 +304,9 @@ Attachment attach(const Stem& s, float tau) {
   return {(1 - w) * s.points[i] + w * s.points[i + 1], frame, (1 - w) * s.radii[i] + w * s.radii[i + 1]};
 }
 
-// Kinks of a primary stem and the clones they spawn (seg_splits sites; base splits on the trunk).
+// Kinks of a primary stem and the clones they spawn (seg_splits sites; base splits on the trunk). Every
+// candidate site is listed, with growth 0 (no kink, no clone) where it is off: the trace always integrates
+// in the same pieces, so a clone growing in does not re-sample the bending of its parent.
 struct CloneSite {
   Kink kink;
   float growth;
@@ -332,7 +328,7 @@ std::vector<CloneSite> clone_sites(const Stem& s, const Context& c) {
         start + (1.0f - start) * (static_cast<float>(i) + 0.5f + jitter) / static_cast<float>(n);
     // Site i clones once seg_splits passes its threshold, growing in over 0.2.
     const float growth = clamp01((lp.seg_splits - 0.8f * uniform(s.seed, kSlotSplitThreshold + i)) / 0.2f);
-    if (growth <= 0 || tau >= 1.0f) continue;
+    if (tau >= 1.0f) continue;
     const float angle =
         std::max(0.0f, lp.split_angle + lp.split_angle_v * symmetric(s.seed, kSlotSplitAngle + i)) * kDeg;
     const float azimuth = 2.0f * kPi * uniform(s.seed, kSlotSplitAzimuth + i);
@@ -343,7 +339,7 @@ std::vector<CloneSite> clone_sites(const Stem& s, const Context& c) {
                      kClone,
                      static_cast<uint64_t>(i)});
   }
-  if (s.level == 0 && c.p.base_splits > 0) {
+  if (s.level == 0) {
     const float tau = std::min(c.p.base_size, 0.95f);
     const float angle = std::max(0.0f, lp.split_angle) * kDeg;
     const float azimuth = 2.0f * kPi * uniform(s.seed, kSlotBaseAzimuth);
@@ -351,7 +347,6 @@ std::vector<CloneSite> clone_sites(const Stem& s, const Context& c) {
     const Kink trunk_kink{tau, angle * clamp01(c.p.base_splits), azimuth};
     for (int j = 0; j < kMaxBaseSplits; ++j) {
       const float growth = clamp01(c.p.base_splits - static_cast<float>(j));
-      if (growth <= 0) break;
       const float clone_azimuth = azimuth + 2.0f * kPi * static_cast<float>(j + 1) / (1.0f + c.p.base_splits);
       sites.push_back({j == 0 ? trunk_kink : Kink{tau, 0.0f, azimuth}, growth, angle, clone_azimuth,
                        kBaseClone, static_cast<uint64_t>(j)});

@@ -10,13 +10,18 @@
 namespace procspace::trees {
 namespace {
 
+// Upper ends of the per-level ranges: about twice the largest of Weber & Penn's species, so that a step of
+// 1e-3 of the range moves a tree little (a child of level n grows in over one unit of level{n}.branches).
+constexpr std::array<double, kLevels> kMaxLength{1.5, 1.2, 1.6, 1.0};
+constexpr std::array<double, kLevels> kMaxBranches{0, 100, 150, 300};
+
 // Calls f(name, min, max, description, slot) for every parameter, in spec order.
 template <typename F>
 void visit(TreeParams& p, F&& f) {
   f("tree.shape", 0, 7, "crown envelope: W&P shapes 0..7 (conical .. tend flame), blended between integers",
     p.shape);
   f("tree.base_size", 0, 0.95, "bare fraction of the trunk below the first branch", p.base_size);
-  f("tree.scale", 1, 30, "tree size in metres (W&P Scale)", p.scale);
+  f("tree.scale", 2, 25, "tree size in metres (W&P Scale)", p.scale);
   f("tree.scale_v", 0, 10, "size variation, drawn from the tree's seed", p.scale_v);
   f("tree.z_scale", 0.5, 1.5, "vertical stretch of the whole tree", p.z_scale);
   f("tree.z_scale_v", 0, 0.5, "vertical stretch variation", p.z_scale_v);
@@ -41,7 +46,8 @@ void visit(TreeParams& p, F&& f) {
   f("leaves.bend", 0, 1, "turning of the leaf faces towards the sky", p.leaf_bend);
   f("leaves.down_angle", 0, 180, "angle between leaf and stem", p.leaf_down_angle);
   f("leaves.down_angle_v", 0, 60, "random variation of the leaf angle", p.leaf_down_angle_v);
-  f("leaves.rotate", 0, 360, "azimuth between successive leaves", p.leaf_rotate);
+  f("leaves.rotate", 0, 180, "azimuth between successive leaves (x and 360 - x are mirror images)",
+    p.leaf_rotate);
   f("leaves.rotate_v", 0, 180, "random variation of the leaf azimuth", p.leaf_rotate_v);
   f("leaves.petiole", 0, 0.5, "leaf stalk length / leaf length", p.leaf_petiole);
   f("leaves.scale_v", 0, 0.5, "random leaf size variation", p.leaf_scale_v);
@@ -57,7 +63,7 @@ void visit(TreeParams& p, F&& f) {
     const auto g = [&](const char* key, double lo, double hi, const char* desc, float& slot) {
       f((pre + key).c_str(), lo, hi, desc, slot);
     };
-    g("length", n == 0 ? 0.2 : 0, 2.5,
+    g("length", n == 0 ? 0.2 : 0, kMaxLength[n],
       n == 0 ? "trunk length / tree scale" : "maximum stem length relative to the parent", l.length);
     g("length_v", 0, 0.5, "stem length variation", l.length_v);
     g("taper", 0, 1, "radius reduction from base to tip (1: cone)", l.taper);
@@ -71,12 +77,13 @@ void visit(TreeParams& p, F&& f) {
     g("curve_back", -180, 180, "extra bend of the second half", l.curve_back);
     g("curve_v", 0, 250, "random bending", l.curve_v);
     if (n == 0) continue;
-    g("branches", 0, 300, "stems of this level per parent (fractional: the last one grows in)", l.branches);
+    g("branches", 0, kMaxBranches[n], "stems of this level per parent (fractional: the last one grows in)",
+      l.branches);
     g("down_angle", 0, 180, "angle from the parent's direction", l.down_angle);
     g("down_angle_v", 0, 90, "random down-angle variation", l.down_angle_v);
     g("down_angle_slope", -90, 90, "down-angle change from crown top to bottom (W&P negative nDownAngleV)",
       l.down_angle_slope);
-    g("rotate", 0, 360, "azimuth between successive children", l.rotate);
+    g("rotate", 0, 180, "azimuth between successive children (x and 360 - x are mirror images)", l.rotate);
     g("rotate_v", 0, 180, "random azimuth variation", l.rotate_v);
     g("rotate_alternate", 0, 1, "extra half-turn fraction on every other child (W&P negative nRotate)",
       l.rotate_alternate);
@@ -94,6 +101,11 @@ struct WeberPenn {
   std::array<float, 4> length, length_v, taper, seg_splits, split_angle, split_angle_v, curve_res, curve,
       curve_back, curve_v, down_angle, down_angle_v, rotate, rotate_v, branches;
 };
+
+// An azimuth step in [0, 360) folded into [0, 180]: x and 360 - x give mirror-image phyllotaxis.
+float mirrored(float rotate) {
+  return rotate <= 180.0f ? rotate : 360.0f - rotate;
+}
 
 // W&P -> continuous parameters (Talton 2008: every sign-dependent mode becomes its own parameter).
 TreeParams from_weber_penn(const WeberPenn& w) {
@@ -125,7 +137,7 @@ TreeParams from_weber_penn(const WeberPenn& w) {
   const int leaf_level = std::min(static_cast<int>(w.levels), 3);
   p.leaf_down_angle = w.down_angle[leaf_level];
   p.leaf_down_angle_v = std::abs(w.down_angle_v[leaf_level]);
-  p.leaf_rotate = std::fmod(w.rotate[leaf_level] + 360.0f, 360.0f);
+  p.leaf_rotate = mirrored(std::fmod(w.rotate[leaf_level] + 360.0f, 360.0f));
   p.leaf_rotate_v = w.rotate_v[leaf_level];
   for (int n = 0; n < kLevels; ++n) {
     LevelParams& l = p.level[n];
@@ -146,7 +158,7 @@ TreeParams from_weber_penn(const WeberPenn& w) {
     l.down_angle_v = std::max(w.down_angle_v[n], 0.0f);
     l.down_angle_slope = std::min(w.down_angle_v[n], 0.0f);
     // Negative nRotate: children alternate by 2 (180 + nRotate) degrees.
-    l.rotate = w.rotate[n] >= 0 ? w.rotate[n] : 0;
+    l.rotate = w.rotate[n] >= 0 ? mirrored(w.rotate[n]) : 0;
     l.rotate_alternate = w.rotate[n] >= 0 ? 0 : std::clamp(2 * (180 + w.rotate[n]) / 180, 0.0f, 1.0f);
     l.rotate_v = w.rotate_v[n];
   }
