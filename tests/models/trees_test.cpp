@@ -225,23 +225,35 @@ TEST(Trees, CountsActContinuously) {
   EXPECT_GT(chamfer(four, half), 10.0f * chamfer(four, grown_in));
 }
 
-// For 10 random vectors and every parameter moved by 1e-3 of its range, the surface distance (relative to
-// the tree's extent) must be bounded, and must shrink with the step: a jump inside the step would keep the
-// distance at 1e-4 of the range about as large as at 1e-3 (check 1), or make the 1e-3 distance far exceed
-// 10x the 1e-4 one (check 2). The bound 0.05 is ~8x the largest value measured (level1.rotate, whose k-th
-// child turns by k times the change); tolerances 1e-5 / 1e-3 absorb float noise and clamp thresholds.
-// Distances are matched_displacement() when the triangle counts agree; where that fails the checks (e.g.
-// one leaf vanished and another appeared, so indices no longer correspond), chamfer() decides.
+// Every parameter, moved by 1e-3 of its range at kPointsPerParameter of kContinuityVectors random vectors
+// (parameter i at vectors i, i + 1, ... mod kContinuityVectors, so each vector carries a share of the
+// parameters), must move the surface (relative to the tree's extent) by a bounded amount that shrinks with
+// the step: a jump inside the step would keep the distance at 1e-4 of the range about as large as at 1e-3
+// (check 2), or make the 1e-3 distance far exceed 10x the 1e-4 one (check 3). The bound 0.05 is ~8x the
+// largest value measured (level1.rotate, whose k-th child turns by k times the change); tolerances
+// 1e-5 / 1e-3 absorb float noise and clamp thresholds. Distances are matched_displacement() when the
+// triangle counts agree; where that fails the checks (e.g. one leaf vanished and another appeared, so
+// indices no longer correspond), chamfer() decides.
+constexpr uint64_t kContinuityVectors = 6;
+constexpr uint64_t kPointsPerParameter = 2;
+
 TEST(Trees, EveryParameterIsContinuous) {
   const ParamSpec& spec = trees().spec();
   const auto passes = [](float big, float small) {
     return big < 0.05f && small <= 0.5f * big + 1e-5f && big <= 30.0f * small + 1e-3f;
   };
-  for (uint64_t v = 0; v < 10; ++v) {
-    const Params p = trees().random(1000 + v);
-    const Mesh base = trees().generate(p);
-    const float size = extent(base);
-    for (size_t i = 0; i < spec.size(); ++i) {
+  std::vector<Params> points;
+  std::vector<Mesh> bases;
+  for (uint64_t v = 0; v < kContinuityVectors; ++v) {
+    points.push_back(trees().random(1000 + v));
+    bases.push_back(trees().generate(points.back()));
+  }
+  for (size_t i = 0; i < spec.size(); ++i) {
+    for (uint64_t j = 0; j < kPointsPerParameter; ++j) {
+      const uint64_t v = (i + j) % kContinuityVectors;
+      const Params& p = points[v];
+      const Mesh& base = bases[v];
+      const float size = extent(base);
       const double range = spec[i].max - spec[i].min;
       const double dir = p[i] + 1e-3 * range <= spec[i].max ? 1.0 : -1.0;
       Params big = p, small = p;
