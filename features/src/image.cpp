@@ -26,7 +26,8 @@ void write_png(const Image& image, const std::string& path) {
   if (image.empty() || (image.channels != 1 && image.channels != 3))
     throw Error(fmt::format("cannot write '{}': image is empty or has {} channels", path, image.channels));
   std::vector<uint8_t> bytes;
-  if (!cv::imencode(".png", to_mat(image), bytes)) throw IoError(fmt::format("cannot encode PNG for '{}'", path));
+  if (!cv::imencode(".png", to_mat(image), bytes))
+    throw IoError(fmt::format("cannot encode PNG for '{}'", path));
   write_file_atomically(path, std::string(bytes.begin(), bytes.end()));
 }
 
@@ -39,7 +40,8 @@ Image read_png(const std::string& path) {
   if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2RGB);
   Image out(m.cols, m.rows, m.channels());
   for (int y = 0; y < m.rows; ++y)
-    std::copy_n(m.ptr<uint8_t>(y), size_t(m.cols) * m.channels(), &out.pixels[size_t(y) * m.cols * m.channels()]);
+    std::copy_n(m.ptr<uint8_t>(y), size_t(m.cols) * m.channels(),
+                &out.pixels[size_t(y) * m.cols * m.channels()]);
   return out;
 }
 
@@ -51,18 +53,20 @@ Image compose_sheet(const std::vector<Image>& tiles, const std::vector<std::stri
   cv::Mat sheet(rows * (h + label_h), cols * w, CV_8UC3, cv::Scalar(255, 255, 255));
   for (size_t i = 0; i < tiles.size(); ++i) {
     const Image& t = tiles[i];
-    if (t.width != w || t.height != h) throw Error(fmt::format("sheet tile {} is {}x{}, not {}x{}", i, t.width, t.height, w, h));
+    if (t.width != w || t.height != h)
+      throw Error(fmt::format("sheet tile {} is {}x{}, not {}x{}", i, t.width, t.height, w, h));
     Image rgb = t;
     if (t.channels == 1) {
       rgb = Image(w, h, 3);
-      for (size_t p = 0; p < t.pixels.size(); ++p) rgb.pixels[3 * p] = rgb.pixels[3 * p + 1] = rgb.pixels[3 * p + 2] = t.pixels[p];
+      for (size_t p = 0; p < t.pixels.size(); ++p)
+        rgb.pixels[3 * p] = rgb.pixels[3 * p + 1] = rgb.pixels[3 * p + 2] = t.pixels[p];
     }
     const int x = static_cast<int>(i % cols) * w, y = static_cast<int>(i / cols) * (h + label_h);
     to_mat(rgb).copyTo(sheet(cv::Rect(x, y, w, h)));
     if (i < labels.size()) {
       const double scale = std::max(0.35, label_h / 40.0);
-      cv::putText(sheet, labels[i], cv::Point(x + 4, y + h + label_h * 3 / 4), cv::FONT_HERSHEY_SIMPLEX, scale,
-                  cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+      cv::putText(sheet, labels[i], cv::Point(x + 4, y + h + label_h * 3 / 4), cv::FONT_HERSHEY_SIMPLEX,
+                  scale, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
     }
   }
   cv::cvtColor(sheet, sheet, cv::COLOR_BGR2RGB);

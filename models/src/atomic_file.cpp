@@ -58,7 +58,8 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
-void write_directory_atomically(const std::string& dir, const std::function<void(const std::string&)>& write) {
+void write_directory_atomically(const std::string& dir,
+                                const std::function<void(const std::string&)>& write) {
   const std::string tmp = temp_sibling(dir);
   const std::string old = tmp + ".old";
   std::error_code ignored;

@@ -20,7 +20,8 @@ void add_cap(const std::vector<Eigen::Vector3f>& ring, bool reverse, Part part, 
     newell += ring[j].cross(ring[(j + 1) % n]);
   }
   center /= static_cast<float>(n);
-  const Eigen::Vector3f normal = unit_or(reverse ? Eigen::Vector3f(-newell) : newell, Eigen::Vector3f::UnitY());
+  const Eigen::Vector3f normal =
+      unit_or(reverse ? Eigen::Vector3f(-newell) : newell, Eigen::Vector3f::UnitY());
   const int base = static_cast<int>(out.positions.size());
   out.positions.push_back(center);
   out.normals.push_back(normal);

@@ -12,8 +12,8 @@ namespace procspace {
 
 const Material& material(Part part) {
   static const Material kMaterials[kPartCount] = {
-      {"body", {0.80f, 0.55f, 0.35f}},  {"panel", {0.35f, 0.55f, 0.80f}}, {"rod", {0.55f, 0.55f, 0.58f}},
-      {"base", {0.45f, 0.30f, 0.20f}},  {"handle", {0.75f, 0.70f, 0.30f}}, {"bark", {0.40f, 0.28f, 0.18f}},
+      {"body", {0.80f, 0.55f, 0.35f}}, {"panel", {0.35f, 0.55f, 0.80f}},  {"rod", {0.55f, 0.55f, 0.58f}},
+      {"base", {0.45f, 0.30f, 0.20f}}, {"handle", {0.75f, 0.70f, 0.30f}}, {"bark", {0.40f, 0.28f, 0.18f}},
       {"leaf", {0.30f, 0.62f, 0.22f}},
   };
   const int i = static_cast<int>(part);
@@ -23,9 +23,11 @@ const Material& material(Part part) {
 
 void Mesh::validate() const {
   if (normals.size() != positions.size())
-    throw ValidationError(fmt::format("mesh has {} normals for {} positions", normals.size(), positions.size()));
+    throw ValidationError(
+        fmt::format("mesh has {} normals for {} positions", normals.size(), positions.size()));
   if (parts.size() != triangles.size())
-    throw ValidationError(fmt::format("mesh has {} part ids for {} triangles", parts.size(), triangles.size()));
+    throw ValidationError(
+        fmt::format("mesh has {} part ids for {} triangles", parts.size(), triangles.size()));
   for (size_t i = 0; i < positions.size(); ++i) {
     if (!positions[i].allFinite()) throw ValidationError(fmt::format("position {} is not finite", i));
     if (!normals[i].allFinite() || std::abs(normals[i].norm() - 1.0f) > 1e-3f)

@@ -13,10 +13,13 @@ ParamSpec::ParamSpec(std::vector<Param> params) : params_(std::move(params)) {
   for (size_t i = 0; i < params_.size(); ++i) {
     const Param& p = params_[i];
     if (p.name.empty()) throw ParamError(fmt::format("parameter {} has an empty name", i));
-    if (!(p.min < p.max)) throw ParamError(fmt::format("parameter '{}': min {} is not below max {}", p.name, p.min, p.max));
+    if (!(p.min < p.max))
+      throw ParamError(fmt::format("parameter '{}': min {} is not below max {}", p.name, p.min, p.max));
     if (!(p.default_value >= p.min && p.default_value <= p.max))
-      throw ParamError(fmt::format("parameter '{}': default {} outside [{}, {}]", p.name, p.default_value, p.min, p.max));
-    if (!index_.emplace(p.name, i).second) throw ParamError(fmt::format("parameter '{}' is defined twice", p.name));
+      throw ParamError(
+          fmt::format("parameter '{}': default {} outside [{}, {}]", p.name, p.default_value, p.min, p.max));
+    if (!index_.emplace(p.name, i).second)
+      throw ParamError(fmt::format("parameter '{}' is defined twice", p.name));
   }
 }
 
@@ -57,7 +60,8 @@ void ParamSpec::validate(const Params& raw) const {
     throw ParamError(fmt::format("expected {} parameters, got {}", params_.size(), raw.size()));
   for (size_t i = 0; i < raw.size(); ++i) {
     const Param& p = params_[i];
-    if (!std::isfinite(raw[i])) throw ParamError(fmt::format("parameter '{}' is not a finite number", p.name));
+    if (!std::isfinite(raw[i]))
+      throw ParamError(fmt::format("parameter '{}' is not a finite number", p.name));
     if (raw[i] < p.min || raw[i] > p.max)
       throw ParamError(fmt::format("parameter '{}' = {} is outside [{}, {}]", p.name, raw[i], p.min, p.max));
   }
@@ -66,7 +70,8 @@ void ParamSpec::validate(const Params& raw) const {
 std::vector<double> ParamSpec::normalize(const Params& raw) const {
   validate(raw);
   std::vector<double> unit(raw.size());
-  for (size_t i = 0; i < raw.size(); ++i) unit[i] = (raw[i] - params_[i].min) / (params_[i].max - params_[i].min);
+  for (size_t i = 0; i < raw.size(); ++i)
+    unit[i] = (raw[i] - params_[i].min) / (params_[i].max - params_[i].min);
   return unit;
 }
 
@@ -79,7 +84,8 @@ Params ParamSpec::denormalize(const std::vector<double>& unit) const {
       throw ParamError(fmt::format("normalized parameter '{}' is not a finite number", params_[i].name));
     const double t = std::clamp(unit[i], 0.0, 1.0);
     // Clamped again: min + t (max - min) can round just past max.
-    raw[i] = std::clamp(params_[i].min + t * (params_[i].max - params_[i].min), params_[i].min, params_[i].max);
+    raw[i] =
+        std::clamp(params_[i].min + t * (params_[i].max - params_[i].min), params_[i].min, params_[i].max);
   }
   return raw;
 }

@@ -17,10 +17,13 @@ NamedParams parse_params_json(const std::string& text) {
     throw FormatError(fmt::format("params JSON is not valid JSON: {}", e.what()));
   }
   if (!j.is_object()) throw FormatError("params JSON: top level must be an object");
-  if (!j.contains("model") || !j["model"].is_string()) throw FormatError("params JSON: 'model' must be a string");
-  if (j.contains("version") && (!j["version"].is_number_integer() || j["version"].get<int>() != kParamsJsonVersion))
+  if (!j.contains("model") || !j["model"].is_string())
+    throw FormatError("params JSON: 'model' must be a string");
+  if (j.contains("version") &&
+      (!j["version"].is_number_integer() || j["version"].get<int>() != kParamsJsonVersion))
     throw FormatError(fmt::format("params JSON: 'version' must be {}", kParamsJsonVersion));
-  if (!j.contains("params") || !j["params"].is_object()) throw FormatError("params JSON: 'params' must be an object");
+  if (!j.contains("params") || !j["params"].is_object())
+    throw FormatError("params JSON: 'params' must be an object");
   NamedParams out;
   out.model = j["model"].get<std::string>();
   const ProceduralModel& m = model(out.model);
@@ -34,7 +37,9 @@ NamedParams parse_params_json(const std::string& text) {
   return out;
 }
 
-NamedParams read_params_json(const std::string& path) { return parse_params_json(read_file(path)); }
+NamedParams read_params_json(const std::string& path) {
+  return parse_params_json(read_file(path));
+}
 
 std::string params_to_json(const ProceduralModel& model, const Params& raw) {
   model.spec().validate(raw);

@@ -22,7 +22,8 @@ Params ProceduralModel::preset(const std::string& preset_name) const {
 Params ProceduralModel::random(uint64_t seed) const {
   std::mt19937_64 rng(seed);
   std::vector<double> unit(spec().size());
-  for (double& u : unit) u = static_cast<double>(rng() >> 11) * 0x1.0p-53;  // portable, unlike std::uniform_real
+  for (double& u : unit)
+    u = static_cast<double>(rng() >> 11) * 0x1.0p-53;  // portable, unlike std::uniform_real
   return spec().denormalize(unit);
 }
 

@@ -11,6 +11,7 @@ void write_atomically(const std::string& path, const std::function<void(const st
 void write_file_atomically(const std::string& path, const std::string& bytes);
 std::string read_file(const std::string& path);  // throws IoError
 // Same for a directory: build into a temp sibling, then swap it in (the old one is removed after the rename).
-void write_directory_atomically(const std::string& dir, const std::function<void(const std::string& tmp_dir)>& write);
+void write_directory_atomically(const std::string& dir,
+                                const std::function<void(const std::string& tmp_dir)>& write);
 
 }  // namespace procspace

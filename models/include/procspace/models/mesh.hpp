@@ -19,9 +19,9 @@ const Material& material(Part part);
 
 struct Mesh {
   std::vector<Eigen::Vector3f> positions;
-  std::vector<Eigen::Vector3f> normals;  // one per position, unit length
+  std::vector<Eigen::Vector3f> normals;    // one per position, unit length
   std::vector<Eigen::Vector3i> triangles;  // counter-clockwise seen from outside
-  std::vector<Part> parts;  // one per triangle
+  std::vector<Part> parts;                 // one per triangle
 
   size_t vertex_count() const { return positions.size(); }
   size_t triangle_count() const { return triangles.size(); }
