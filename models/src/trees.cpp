@@ -31,13 +31,14 @@ constexpr float kPi = 3.14159265358979f;
 constexpr float kDeg = kPi / 180.0f;
 // Fixed tessellation per level (rings along the stem, sides around it).
 constexpr std::array<int, kLevels> kRings{10, 6, 4, 3};
-constexpr std::array<int, kLevels> kSides{16, 7, 5, 4};
+constexpr std::array<int, kLevels> kSides{16, 7, 4, 3};
 // Candidate seg_splits sites per primary stem (clones never split again).
 constexpr std::array<int, kLevels> kSplitSites{3, 2, 1, 1};
 constexpr int kMaxBaseSplits = 4;
-// Soft budgets: total stems created per level, and leaves in the whole tree (see soft_cap).
-constexpr std::array<float, kLevels> kStemBudget{1, 120, 500, 1000};
-constexpr float kLeafBudget = 4000;
+// Soft budgets: stems per level (clones included, as expected from seg_splits) and leaves in the whole tree
+// (see soft_cap); with the tessellation above a tree stays within about 40k triangles.
+constexpr std::array<float, kLevels> kStemBudget{1, 120, 400, 400};
+constexpr float kLeafBudget = 3000;
 constexpr float kMaxLeafEnlargement = 2.5f;
 constexpr int kPruneSamples = 24;  // chord segments of the pruning measure
 constexpr uint64_t kRootSeed = 0x7265E5B1D0C0FFEEULL;
@@ -149,6 +150,7 @@ struct Stem {
   float lineage_offset = 0;  // offset of this stem's base along that lineage
   float count_share = 1;     // clones: share of the lineage's children
   float rel_length = 1;      // W&P (length / parent length) / length_child_max
+  float bearing = 1;         // own growth-in factor: a stem growing in bears that share of its children
   float rel_offset = 0;      // W&P offset on the parent / parent length
   std::vector<Vector3f> points;
   std::vector<Matrix3f> frames;
@@ -395,6 +397,7 @@ std::vector<Stem> grow(Stem& s, const Context& c) {
     k.count_share = k.length / std::max(s.lineage_length, 1e-6f);
     if (s.level == 0) k.count_share /= std::max(1.0f - c.p.base_size, 0.05f);
     k.rel_length = s.rel_length;
+    k.bearing = s.bearing;  // count_share is relative to the lineage, which grows in with it
     k.rel_offset = s.rel_offset;
     clones.push_back(std::move(k));
   }
@@ -425,7 +428,7 @@ void emit_stem(const Stem& s, const Context& c, Mesh& out) {
 // Raw (unthinned) number of children of level s.level + 1 (W&P stems_max formulas).
 float raw_children(const Stem& s, const Context& c) {
   const float branches = c.p.level[s.level + 1].branches;
-  const float share = s.clone ? s.count_share : 1.0f;
+  const float share = (s.clone ? s.count_share : 1.0f) * s.bearing;
   if (s.level == 0) return branches * share;
   if (s.level == 1) return branches * (0.2f + 0.8f * s.rel_length) * share;
   return branches * (1.0f - 0.5f * s.rel_offset) * share;
@@ -479,7 +482,8 @@ void spawn_children(const Stem& s, float count, const Context& c, std::vector<St
     if (child.length <= 0) continue;  // zero radius (at a pointed tip) is kept, with its leaves
     child.growth = s.growth * grow;
     child.lineage_length = child.length;
-    child.rel_length = rel_length * grow;
+    child.rel_length = rel_length;
+    child.bearing = grow;
     child.rel_offset = clamp01(offset / lineage);
     out.push_back(std::move(child));
   }
@@ -550,7 +554,10 @@ Mesh Trees::generate(const Params& raw) const {
     std::vector<float> counts(here.size());
     float total = 0;
     for (size_t i = 0; i < here.size(); ++i) total += counts[i] = raw_children(here[i], c);
-    const float thin = total > 0 ? soft_cap(total, kStemBudget[level + 1]) / total : 1.0f;
+    // Each child brings about seg_splits clones per split site (clone_sites).
+    const float with_clones =
+        total * (1.0f + static_cast<float>(kSplitSites[level + 1]) * clamp01(p.level[level + 1].seg_splits));
+    const float thin = with_clones > 0 ? soft_cap(with_clones, kStemBudget[level + 1]) / with_clones : 1.0f;
     for (size_t i = 0; i < here.size(); ++i) spawn_children(here[i], counts[i] * thin, c, stems[level + 1]);
   }
 
@@ -566,7 +573,7 @@ Mesh Trees::generate(const Params& raw) const {
     if (weight <= 0 || level < 0) continue;
     for (const Stem& s : stems[level]) {
       const float shape = level == 0 ? 1.0f : shape_ratio(4, s.rel_offset);  // W&P ShapeRatio(4, offset)
-      const float n = p.leaf_count * shape * weight * (s.clone ? s.count_share : 1.0f) * s.prune;
+      const float n = p.leaf_count * shape * weight * (s.clone ? s.count_share : 1.0f) * s.bearing * s.prune;
       bearers.push_back({&s, n});
       total += n;
     }

@@ -406,7 +406,14 @@ const std::vector<Preset>& tree_presets() {
     out.push_back(to_preset(kQuakingAspen));
     out.push_back(to_preset(kBlackTupelo));
     out.push_back(to_preset(kCaliforniaBlackOak));
-    out.push_back(to_preset(kWeepingWillow));
+    // Three levels: the leaves hang on the long drooping level-2 shoots (W&P's fourth level, short twigs
+    // thinned by the stem budget, left the crown bare); more and wider leaves fill the curtain.
+    out.push_back(to_preset(kWeepingWillow, [](TreeParams& t) {
+      t.levels = 3;
+      t.leaf_count = 40;
+      t.leaf_scale = 0.2f;
+      t.leaf_scale_x = 0.3f;
+    }));
     // Palm leaflets sit on both sides of the frond, facing sideways.
     out.push_back(to_preset(kPalm, [](TreeParams& t) {
       t.leaf_down_angle = 70;

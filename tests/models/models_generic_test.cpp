@@ -11,11 +11,12 @@
 namespace procspace {
 namespace {
 
-// Sanity bounds on a generated shape, in metres (docs/FORMATS.md): no container or tree reaches a kilometre
-// or shrinks below a centimetre, so these catch runaway recursion, overflow and collapse, not style.
-constexpr float kMaxCoordinate = 1000.0f;
-constexpr double kMinDiagonal = 0.01, kMaxDiagonal = 1000.0;
-constexpr size_t kMaxTriangles = 1'000'000;
+// Sanity bounds on a generated shape, in metres (docs/FORMATS.md): no container or tree reaches 150 m
+// (random trees measure up to ~80 m) or shrinks below a centimetre, and none needs more than 100k triangles
+// (random trees: ~65k), so these catch runaway recursion, overflow and collapse, not style.
+constexpr float kMaxCoordinate = 150.0f;
+constexpr double kMinDiagonal = 0.01, kMaxDiagonal = 150.0;
+constexpr size_t kMaxTriangles = 100'000;
 constexpr int kRandomShapes = 200;
 
 // Continuity: moving one parameter by kStep of its range moves the vertex set by at most kContinuityBound

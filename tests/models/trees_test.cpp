@@ -159,7 +159,7 @@ TEST(Trees, SpeciesPresetsGenerateValidUprightTrees) {
     const auto [lo, hi] = mesh.bounds();
     EXPECT_GT(hi.y(), 3.0f);
     EXPECT_GT(hi.y(), -lo.y() * 3.0f);
-    EXPECT_LT(mesh.triangle_count(), 100000u);
+    EXPECT_LE(mesh.triangle_count(), 40000u);  // stem and leaf budgets: tens of thousands at most
   }
 }
 
@@ -234,8 +234,8 @@ TEST(Trees, CountsActContinuously) {
 // 1e-5 / 1e-3 absorb float noise and clamp thresholds. Distances are matched_displacement() when the
 // triangle counts agree; where that fails the checks (e.g. one leaf vanished and another appeared, so
 // indices no longer correspond), chamfer() decides.
-constexpr uint64_t kContinuityVectors = 6;
-constexpr uint64_t kPointsPerParameter = 2;
+constexpr uint64_t kContinuityVectors = 8;
+constexpr uint64_t kPointsPerParameter = 3;
 
 TEST(Trees, EveryParameterIsContinuous) {
   const ParamSpec& spec = trees().spec();
@@ -285,11 +285,12 @@ TEST(Trees, RandomParametersGiveBoundedValidMeshes) {
     ASSERT_NO_THROW(mesh.validate());
     ASSERT_FALSE(mesh.empty());
     const auto [lo, hi] = mesh.bounds();
-    // Scale <= 30 + 10 m, z_scale <= 2: nothing can reach beyond a few tree sizes.
-    EXPECT_LT(hi.cwiseAbs().maxCoeff(), 200.0f);
-    EXPECT_LT(lo.cwiseAbs().maxCoeff(), 200.0f);
+    // Trunk <= (25 + 10 m) * 1.5 * z_scale 2; crowns within about a trunk length (measured max 65 m over 2000
+    // seeds).
+    EXPECT_LT(hi.cwiseAbs().maxCoeff(), 100.0f);
+    EXPECT_LT(lo.cwiseAbs().maxCoeff(), 100.0f);
     EXPECT_GT(hi.y(), 0.0f);
-    EXPECT_LT(mesh.triangle_count(), 250000u);
+    EXPECT_LT(mesh.triangle_count(), 100000u);
   }
 }
 
