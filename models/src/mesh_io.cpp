@@ -16,6 +16,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "little_endian.hpp"
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
 
@@ -59,23 +60,6 @@ std::optional<Eigen::Vector3f> unit_normal(const Eigen::Vector3f& n) {
   if (!std::isfinite(len) || len < 1e-12f) return std::nullopt;
   if (std::abs(len - 1.0f) <= 1e-6f) return n;
   return Eigen::Vector3f(n / len);
-}
-
-// ---- little-endian bytes ----
-
-template <typename T>
-void put_le(std::string& out, T value) {
-  auto bytes = std::bit_cast<std::array<char, sizeof(T)>>(value);
-  if constexpr (std::endian::native == std::endian::big) std::reverse(bytes.begin(), bytes.end());
-  out.append(bytes.data(), sizeof(T));
-}
-
-template <typename T>
-T get_le(const char* p) {
-  std::array<char, sizeof(T)> bytes;
-  std::memcpy(bytes.data(), p, sizeof(T));
-  if constexpr (std::endian::native == std::endian::big) std::reverse(bytes.begin(), bytes.end());
-  return std::bit_cast<T>(bytes);
 }
 
 // ---- OBJ + MTL ----

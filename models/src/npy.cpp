@@ -14,6 +14,7 @@
 #include <string_view>
 #include <variant>
 
+#include "little_endian.hpp"
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
 
@@ -22,21 +23,6 @@ namespace {
 
 constexpr std::string_view kMagic = "\x93NUMPY";
 constexpr size_t kAlignment = 64;  // numpy pads the header so the data starts 64-byte aligned
-
-template <typename T>
-T get_le(const char* p) {
-  std::array<char, sizeof(T)> bytes;
-  std::memcpy(bytes.data(), p, sizeof(T));
-  if constexpr (std::endian::native == std::endian::big) std::reverse(bytes.begin(), bytes.end());
-  return std::bit_cast<T>(bytes);
-}
-
-template <typename T>
-void put_le(std::string& out, T value) {
-  auto bytes = std::bit_cast<std::array<char, sizeof(T)>>(value);
-  if constexpr (std::endian::native == std::endian::big) std::reverse(bytes.begin(), bytes.end());
-  out.append(bytes.data(), sizeof(T));
-}
 
 using HeaderValue = std::variant<std::string, bool, std::vector<uint64_t>>;
 
