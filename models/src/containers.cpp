@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string_view>
 
 #include "containers_mesh.hpp"
@@ -111,14 +112,75 @@ constexpr Entry kEntries[] = {
     {"lid.lift", 0.0, 0.1, 0.0, "gap between the rim and the lid"},
 };
 constexpr size_t kParamCount = std::size(kEntries);
+
+// The design prior (issue 12): optional parts are absent with the given probability, counts lean to
+// integers, thicknesses are log-uniform; a free draw then has a coherent handful of parts, rarely all.
+using Kind = ParamPrior::Kind;
+constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+struct PriorEntry {
+  std::string_view name;
+  Kind kind;
+  double lo, hi;                // kNone: the parameter's range
+  double absent, absent_value;  // absent_value kNone: the minimum
+};
+constexpr PriorEntry kPriors[] = {
+    {"body.radius_bottom", Kind::kUniform, 0.05, 0.45, 0, kNone},
+    {"body.radius_lower", Kind::kUniform, 0.05, 0.45, 0, kNone},
+    {"body.radius_middle", Kind::kUniform, 0.05, 0.45, 0, kNone},
+    {"body.radius_upper", Kind::kUniform, 0.05, 0.45, 0, kNone},
+    {"body.radius_top", Kind::kUniform, 0.05, 0.45, 0, kNone},
+    {"body.smoothness", Kind::kUniform, kNone, kNone, 0.5, 1.0},
+    {"body.sides", Kind::kCount, kNone, kNone, 0, kNone},
+    {"body.polygonality", Kind::kUniform, 0.5, 1.0, 0.6, kNone},
+    {"body.aspect", Kind::kUniform, 0.65, 1.0, 0.7, 1.0},
+    {"body.twist", Kind::kUniform, -0.8, 0.8, 0.8, 0.0},
+    {"body.wall_thickness", Kind::kLogUniform, kNone, kNone, 0, kNone},
+    {"body.floor_thickness", Kind::kLogUniform, kNone, kNone, 0, kNone},
+    {"body.rib_count", Kind::kCount, 6, 24, 0, kNone},
+    {"body.rib_depth", Kind::kUniform, 0.01, 0.06, 0.75, kNone},
+    {"rim.height", Kind::kLogUniform, 0.004, 0.04, 0, kNone},
+    {"rim.thickness", Kind::kUniform, 0.0, 0.02, 0, kNone},
+    {"rim.flare", Kind::kUniform, 0.0, 0.07, 0, kNone},
+    {"rim.wave_amplitude", Kind::kUniform, 0.005, 0.03, 0.8, kNone},
+    {"rim.wave_count", Kind::kCount, 3, 10, 0, kNone},
+    {"rim.spout", Kind::kUniform, 0.1, 0.3, 0.85, kNone},
+    {"panels.count", Kind::kCount, 2, 8, 0.7, kNone},
+    {"panels.rows", Kind::kCount, kNone, kNone, 0.6, kNone},
+    {"panels.depth", Kind::kLogUniform, kNone, kNone, 0, kNone},
+    {"panels.bulge", Kind::kUniform, kNone, kNone, 0.6, kNone},
+    {"panels.slant", Kind::kUniform, -0.3, 0.3, 0.7, 0.0},
+    {"rods.count", Kind::kCount, 3, 12, 0.7, kNone},
+    {"rods.radius", Kind::kLogUniform, kNone, kNone, 0, kNone},
+    {"rods.twist", Kind::kUniform, kNone, kNone, 0.6, 0.0},
+    {"rods.ring_thickness", Kind::kUniform, 0.006, 0.02, 0.5, kNone},
+    {"base.depth", Kind::kCount, 1, 3, 0.45, kNone},
+    {"base.height", Kind::kLogUniform, kNone, kNone, 0, kNone},
+    {"handles.count", Kind::kCount, 1, 3, 0.5, kNone},
+    {"handles.thickness", Kind::kLogUniform, 0.008, 0.03, 0, kNone},
+    {"handles.droop", Kind::kUniform, -0.3, 0.3, 0, kNone},
+    {"handles.bail_thickness", Kind::kUniform, 0.011, 0.022, 0.85, kNone},
+    {"lid.size", Kind::kUniform, 0.9, 1.1, 0.8, kNone},
+    {"lid.lift", Kind::kUniform, kNone, kNone, 0.7, kNone},
+};
+
 static_assert(kParamCount == 72, "Yumer et al. 2015: the Containers set has 72 parameters");
 
 // Index of a parameter, resolved at compile time (an unknown name does not compile).
-consteval size_t at(std::string_view name) {
+constexpr size_t find_entry(std::string_view name) {
   for (size_t i = 0; i < kParamCount; ++i)
     if (kEntries[i].name == name) return i;
-  throw "unknown container parameter";
+  return kParamCount;
 }
+consteval size_t at(std::string_view name) {
+  if (find_entry(name) == kParamCount) throw "unknown container parameter";
+  return find_entry(name);
+}
+constexpr bool priors_name_parameters() {
+  for (const PriorEntry& q : kPriors)
+    if (find_entry(q.name) == kParamCount) return false;
+  return true;
+}
+static_assert(priors_name_parameters(), "every prior entry names a Containers parameter");
 
 // Fixed tessellation: none of these depends on a parameter value.
 constexpr int kBodySides = 48, kOuterRings = 14, kInnerRings = 6, kLipRings = 3;
@@ -598,6 +660,12 @@ class ContainersModel : public ProceduralModel {
     std::vector<Param> params;
     for (const Entry& e : kEntries)
       params.push_back({std::string(e.name), e.min, e.max, e.value, std::string(e.description)});
+    for (const PriorEntry& q : kPriors) {
+      ParamPrior& prior = params[find_entry(q.name)].prior;
+      prior.kind = q.kind;
+      prior.lo = q.lo, prior.hi = q.hi;
+      prior.absent = q.absent, prior.absent_value = q.absent_value;
+    }
     return ParamSpec(std::move(params));
   }
 
@@ -753,6 +821,93 @@ class ContainersModel : public ProceduralModel {
           {"panels.depth", 0.01},       {"handles.count", 0.0},       {"base.depth", 3.0},
           {"base.width", 0.3},          {"base.height", 0.04},        {"base.scale_ratio", 0.8},
           {"base.height_ratio", 0.9},   {"base.spike", 0.8}}},
+        {"jug",
+         "round-bellied jug with a narrow neck and one handle from shoulder to neck",
+         {{"body.height", 0.75},
+          {"body.radius_bottom", 0.17},
+          {"body.radius_lower", 0.26},
+          {"body.radius_middle", 0.28},
+          {"body.radius_upper", 0.15},
+          {"body.radius_top", 0.08},
+          {"body.belly_height", 0.4},
+          {"body.bottom_round", 0.5},
+          {"rim.height", 0.025},
+          {"rim.thickness", 0.008},
+          {"rim.flare", 0.02},
+          {"handles.count", 1.0},
+          {"handles.bottom", 0.45},
+          {"handles.span", 0.45},
+          {"handles.reach", 0.12},
+          {"handles.thickness", 0.014},
+          {"base.depth", 0.0},
+          {"base.width", 0.12},
+          {"base.height", 0.01}}},
+        {"urn",
+         "lidded urn with two high handles on a stepped pedestal",
+         {{"body.height", 0.7},        {"body.radius_bottom", 0.1},
+          {"body.radius_lower", 0.22}, {"body.radius_middle", 0.27},
+          {"body.radius_upper", 0.21}, {"body.radius_top", 0.17},
+          {"body.belly_height", 0.5},  {"body.bottom_round", 0.5},
+          {"rim.height", 0.02},        {"rim.thickness", 0.012},
+          {"rim.flare", 0.01},         {"handles.count", 2.0},
+          {"handles.bottom", 0.62},    {"handles.span", 0.3},
+          {"handles.reach", 0.08},     {"handles.thickness", 0.012},
+          {"lid.size", 1.0},           {"lid.height", 0.14},
+          {"lid.dome", 1.0},           {"lid.knob", 0.03},
+          {"base.depth", 1.0},         {"base.width", 0.13},
+          {"base.height", 0.04},       {"base.scale_ratio", 0.95},
+          {"base.height_ratio", 0.6},  {"base.taper", 0.8},
+          {"base.spike", 0.0},         {"base.spread", 0.0}}},
+        {"goblet",
+         "goblet: a wide cup on a slender stem and a flat foot",
+         {{"body.height", 0.8},
+          {"body.radius_bottom", 0.035},
+          {"body.radius_lower", 0.03},
+          {"body.radius_middle", 0.06},
+          {"body.radius_upper", 0.22},
+          {"body.radius_top", 0.26},
+          {"body.belly_height", 0.45},
+          {"body.bottom_round", 0.0},
+          {"body.floor_thickness", 0.06},
+          {"body.wall_thickness", 0.006},
+          {"rim.height", 0.005},
+          {"rim.thickness", 0.0},
+          {"rim.flare", 0.01},
+          {"handles.count", 0.0},
+          {"base.depth", 0.0},
+          {"base.width", 0.14},
+          {"base.height", 0.012},
+          {"base.rotation", 0.0}}},
+        {"mug",
+         "straight mug with one loop handle",
+         {{"body.height", 0.45},
+          {"body.radius_bottom", 0.19},
+          {"body.radius_lower", 0.19},
+          {"body.radius_middle", 0.19},
+          {"body.radius_upper", 0.19},
+          {"body.radius_top", 0.2},
+          {"body.bottom_round", 0.2},
+          {"body.wall_thickness", 0.02},
+          {"rim.height", 0.008},
+          {"rim.thickness", 0.004},
+          {"rim.flare", 0.0},
+          {"handles.count", 1.0},
+          {"handles.bottom", 0.2},
+          {"handles.span", 0.6},
+          {"handles.reach", 0.16},
+          {"handles.thickness", 0.02},
+          {"base.depth", 0.0},
+          {"base.width", 0.05},
+          {"base.height", 0.005}}},
+        {"canister",
+         "octagonal tea canister with a flat lid and a knob",
+         {{"body.height", 0.6},        {"body.radius_bottom", 0.2}, {"body.radius_lower", 0.2},
+          {"body.radius_middle", 0.2}, {"body.radius_upper", 0.2},  {"body.radius_top", 0.19},
+          {"body.smoothness", 0.0},    {"body.sides", 8.0},         {"body.polygonality", 1.0},
+          {"body.bottom_round", 0.1},  {"rim.height", 0.01},        {"rim.thickness", 0.006},
+          {"rim.flare", 0.0},          {"handles.count", 0.0},      {"lid.size", 1.05},
+          {"lid.height", 0.06},        {"lid.dome", 0.3},           {"lid.knob", 0.03},
+          {"base.depth", 0.0},         {"base.width", 0.05},        {"base.height", 0.005}}},
     };
   }
 

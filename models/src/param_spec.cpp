@@ -9,6 +9,38 @@
 
 namespace procspace {
 
+const char* prior_kind_name(ParamPrior::Kind kind) {
+  switch (kind) {
+    case ParamPrior::Kind::kUniform:
+      return "uniform";
+    case ParamPrior::Kind::kLogUniform:
+      return "log-uniform";
+    case ParamPrior::Kind::kCount:
+      return "count";
+  }
+  return "?";
+}
+
+namespace {
+
+void validate_prior(const Param& p) {
+  const ParamPrior& q = p.prior;
+  const double lo = p.prior_lo(), hi = p.prior_hi(), absent = p.absent_value();
+  const auto fail = [&](const std::string& what) {
+    throw ParamError(fmt::format("parameter '{}': prior {}", p.name, what));
+  };
+  if (std::isnan(q.lo) != std::isnan(q.hi)) fail("needs both lo and hi, or neither");
+  if (!(lo >= p.min && hi <= p.max && lo < hi))
+    fail(fmt::format("range [{}, {}] is not inside [{}, {}] with lo < hi", lo, hi, p.min, p.max));
+  if (q.kind == ParamPrior::Kind::kLogUniform && !(lo > 0.0)) fail("log-uniform needs lo > 0");
+  if (!(q.absent >= 0.0 && q.absent <= 1.0)) fail(fmt::format("absent = {} is not in [0, 1]", q.absent));
+  if (!(q.snap >= 0.0 && q.snap <= 1.0)) fail(fmt::format("snap = {} is not in [0, 1]", q.snap));
+  if (!(absent >= p.min && absent <= p.max))
+    fail(fmt::format("absent value {} is outside the range", absent));
+}
+
+}  // namespace
+
 ParamSpec::ParamSpec(std::vector<Param> params) : params_(std::move(params)) {
   for (size_t i = 0; i < params_.size(); ++i) {
     const Param& p = params_[i];
@@ -18,6 +50,7 @@ ParamSpec::ParamSpec(std::vector<Param> params) : params_(std::move(params)) {
     if (!(p.default_value >= p.min && p.default_value <= p.max))
       throw ParamError(
           fmt::format("parameter '{}': default {} outside [{}, {}]", p.name, p.default_value, p.min, p.max));
+    validate_prior(p);
     if (!index_.emplace(p.name, i).second)
       throw ParamError(fmt::format("parameter '{}' is defined twice", p.name));
   }

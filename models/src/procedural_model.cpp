@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "procspace/models/error.hpp"
@@ -19,12 +21,122 @@ Params ProceduralModel::preset(const std::string& preset_name) const {
                                fmt::join(names, ", ")));
 }
 
-Params ProceduralModel::random(uint64_t seed) const {
-  std::mt19937_64 rng(seed);
-  std::vector<double> unit(spec().size());
-  for (double& u : unit)
-    u = static_cast<double>(rng() >> 11) * 0x1.0p-53;  // portable, unlike std::uniform_real
-  return spec().denormalize(unit);
+void DesignPrior::validate() const {
+  const auto check = [](const char* field, double v) {
+    if (!(v >= 0.0 && v <= 1.0))
+      throw ParamError(fmt::format("design prior: {} = {} is not in [0, 1]", field, v));
+  };
+  check("preset_weight", preset_weight);
+  check("blend", blend);
+  check("redraw", redraw);
+  check("jitter", jitter);
+}
+
+const char* prior_name(Prior prior) {
+  return prior == Prior::kUniform ? "uniform" : "design";
+}
+
+Prior parse_prior(const std::string& name) {
+  if (name == "design") return Prior::kDesign;
+  if (name == "uniform") return Prior::kUniform;
+  throw ParamError(fmt::format("unknown prior '{}' (known: design, uniform)", name));
+}
+
+const DesignPrior& ProceduralModel::design_prior() const {
+  static const DesignPrior prior;
+  return prior;
+}
+
+namespace {
+
+// Portable draws from std::mt19937_64 (the standard distributions differ between libraries).
+class Draws {
+ public:
+  explicit Draws(uint64_t seed) : rng_(seed) {}
+  double uniform() { return static_cast<double>(rng_() >> 11) * 0x1.0p-53; }  // [0, 1)
+  bool chance(double p) { return uniform() < p; }
+  size_t index(size_t n) { return std::min(static_cast<size_t>(uniform() * double(n)), n - 1); }
+  double normal() {  // Box-Muller
+    const double u = 1.0 - uniform(), v = uniform();
+    return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * 3.14159265358979323846 * v);
+  }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+// One raw value from the parameter's prior.
+double draw(const Param& p, Draws& d) {
+  const ParamPrior& q = p.prior;
+  if (q.absent > 0.0 && d.chance(q.absent)) return p.absent_value();
+  const double lo = p.prior_lo(), hi = p.prior_hi(), u = d.uniform();
+  switch (q.kind) {
+    case ParamPrior::Kind::kLogUniform:
+      return std::clamp(lo * std::pow(hi / lo, u), lo, hi);
+    case ParamPrior::Kind::kCount: {
+      const double x = lo + u * (hi - lo);
+      return d.chance(q.snap) ? std::clamp(std::round(x), std::ceil(lo), std::floor(hi)) : x;
+    }
+    case ParamPrior::Kind::kUniform:
+      break;
+  }
+  return std::clamp(lo + u * (hi - lo), lo, hi);
+}
+
+std::string group_of(const std::string& name) {
+  return name.substr(0, name.find('.'));
+}
+
+// Near the presets: one preset, or a blend of two (continuous parameters interpolated; the discrete ones of
+// each group taken together from one parent, so parts stay whole), then redraws and jitter.
+Params draw_near_presets(const ProceduralModel& m, Draws& d) {
+  const ParamSpec& spec = m.spec();
+  const DesignPrior& prior = m.design_prior();
+  const std::vector<Preset>& presets = m.presets();
+  const std::vector<double> a = spec.normalize(m.preset(presets[d.index(presets.size())].name));
+  std::vector<double> unit = a;
+  if (presets.size() > 1 && d.chance(prior.blend)) {
+    const std::vector<double> b = spec.normalize(m.preset(presets[d.index(presets.size())].name));
+    const double t = d.uniform();
+    std::map<std::string, bool> from_b;  // per group, for its discrete parameters
+    for (size_t i = 0; i < spec.size(); ++i) {
+      if (!spec[i].prior.discrete()) {
+        unit[i] = (1.0 - t) * a[i] + t * b[i];
+        continue;
+      }
+      const auto [it, fresh] = from_b.try_emplace(group_of(spec[i].name), false);
+      if (fresh) it->second = d.chance(t);
+      unit[i] = it->second ? b[i] : a[i];
+    }
+  }
+  Params raw = spec.denormalize(unit);
+  for (size_t i = 0; i < spec.size(); ++i) {
+    const Param& p = spec[i];
+    if (d.chance(prior.redraw)) {
+      raw[i] = draw(p, d);
+    } else if (!p.prior.discrete() ||
+               (p.prior.kind != ParamPrior::Kind::kCount && raw[i] != p.absent_value())) {
+      const double span = p.max - p.min;  // present optional parts vary too; absent ones stay absent
+      raw[i] = std::clamp(raw[i] + prior.jitter * span * d.normal(), p.min, p.max);
+    }
+  }
+  return raw;
+}
+
+}  // namespace
+
+Params ProceduralModel::random(uint64_t seed, Prior prior) const {
+  Draws d(seed);
+  const ParamSpec& s = spec();
+  if (prior == Prior::kUniform) {
+    std::vector<double> unit(s.size());
+    for (double& u : unit) u = d.uniform();  // the draws of every release before the design prior
+    return s.denormalize(unit);
+  }
+  if (!presets().empty() && d.chance(design_prior().preset_weight)) return draw_near_presets(*this, d);
+  Params raw(s.size());
+  for (size_t i = 0; i < s.size(); ++i) raw[i] = draw(s[i], d);
+  return raw;
 }
 
 namespace {

@@ -16,6 +16,21 @@ struct Preset {
   std::map<std::string, double> values;  // raw values; names missing take defaults
 };
 
+// The model-level design prior (issue 12, docs/FORMATS.md): a mixture of free draws (every parameter from
+// its ParamPrior) and draws near the presets (one preset or a blend of two, some parameters redrawn).
+struct DesignPrior {
+  double preset_weight = 0.5;  // probability that a draw starts from the presets
+  double blend = 0.5;          // of those, probability of a blend of two presets, t ~ U(0, 1)
+  double redraw = 0.15;        // per parameter, probability that it is redrawn from its ParamPrior
+  double jitter = 0.03;        // sd of normal noise on the normalized continuous parameters kept
+  void validate() const;       // throws ParamError naming the field
+};
+
+// Which distribution random draws come from: the design prior, or every parameter uniform (the old draws).
+enum class Prior { kDesign, kUniform };
+const char* prior_name(Prior prior);         // "design", "uniform"
+Prior parse_prior(const std::string& name);  // throws ParamError for other names
+
 class ProceduralModel {
  public:
   virtual ~ProceduralModel() = default;
@@ -27,8 +42,11 @@ class ProceduralModel {
   virtual Mesh generate(const Params& raw) const = 0;
 
   Params preset(const std::string& preset_name) const;  // throws ParamError for an unknown preset
-  // Uniform random raw parameters from a seed (std::mt19937_64, reproducible across runs).
-  Params random(uint64_t seed) const;
+  virtual const DesignPrior& design_prior() const;      // DesignPrior{} unless the model has its own
+
+  // Random raw parameters from a seed (std::mt19937_64 with portable draws, reproducible across runs and
+  // platforms); Prior::kUniform gives every parameter uniform over its range, as before the design prior.
+  Params random(uint64_t seed, Prior prior = Prior::kDesign) const;
 };
 
 // Registered models: "containers", "trees". Throws ParamError naming the known models otherwise.
