@@ -50,12 +50,25 @@ void print_params(const std::string& name, bool json) {
   j["model"] = name;
   j["spec_hash"] = spec.hash();
   j["params"] = nlohmann::ordered_json::array();
-  for (const Param& p : spec.params())
+  for (const Param& p : spec.params()) {
+    nlohmann::ordered_json prior = {
+        {"kind", prior_kind_name(p.prior.kind)}, {"lo", p.prior_lo()}, {"hi", p.prior_hi()}};
+    if (p.prior.kind == ParamPrior::Kind::kCount) prior["snap"] = p.prior.snap;
+    if (p.prior.absent > 0.0)
+      prior["absent"] = {{"probability", p.prior.absent}, {"value", p.absent_value()}};
     j["params"].push_back({{"name", p.name},
                            {"min", p.min},
                            {"max", p.max},
                            {"default", p.default_value},
-                           {"description", p.description}});
+                           {"description", p.description},
+                           {"prior", prior}});
+  }
+  const DesignPrior& d = m.design_prior();
+  j["design_prior"] = {{"preset_weight", d.preset_weight},
+                       {"blend", d.blend},
+                       {"redraw", d.redraw},
+                       {"jitter", d.jitter},
+                       {"presets", m.presets().size()}};
   fmt::print("{}\n", j.dump(2));
 }
 
@@ -64,12 +77,13 @@ struct GenerateArgs {
   std::string preset, params_file, out, png;
   uint64_t seed = 0;
   bool random = false;
+  std::string prior = "design";
   int size = 512;
 };
 
 Params choose_params(const ProceduralModel& m, const GenerateArgs& a) {
   if (!a.preset.empty()) return m.preset(a.preset);
-  if (a.random) return m.random(a.seed);
+  if (a.random) return m.random(a.seed, parse_prior(a.prior));
   if (!a.params_file.empty()) {
     NamedParams named = read_params_json(a.params_file);
     if (named.model != m.name())
@@ -106,6 +120,7 @@ struct SheetArgs {
   int count = 12;
   uint64_t seed = 1;
   bool presets = false;
+  std::string prior = "design";
   int size = 256;
   int columns = 0;
 };
@@ -120,7 +135,7 @@ void sheet(const SheetArgs& a) {
     for (const Preset& p : m.presets()) shapes.emplace_back(p.name, m.preset(p.name));
   } else {
     for (int i = 0; i < a.count; ++i)
-      shapes.emplace_back(fmt::format("seed {}", a.seed + i), m.random(a.seed + i));
+      shapes.emplace_back(fmt::format("seed {}", a.seed + i), m.random(a.seed + i, parse_prior(a.prior)));
   }
   auto renderer = make_offscreen_renderer();
   std::vector<Image> tiles;
@@ -156,9 +171,12 @@ void add_model_commands(CLI::App& app) {
   auto* file = gen->add_option("--params", g->params_file, "Params JSON file")->check(CLI::ExistingFile);
   auto* random = gen->add_option_function<uint64_t>(
       "--random", [g](uint64_t s) { g->random = true, g->seed = s; },
-      "Uniformly random parameters from SEED");
+      "Random parameters from SEED (drawn from --prior)");
   preset->excludes(file)->excludes(random);
   file->excludes(random);
+  gen->add_option("--prior", g->prior, "with --random: design (the model's design prior) or uniform")
+      ->check(CLI::IsMember({"design", "uniform"}))
+      ->capture_default_str();
   gen->add_option("--out", g->out, "Output mesh (.obj, .ply, .glb) or parameters (.json)");
   gen->add_option("--png", g->png, "Also render a shaded PNG");
   gen->add_option("--size", g->size, "PNG size in pixels")->capture_default_str();
@@ -170,6 +188,9 @@ void add_model_commands(CLI::App& app) {
   sh->add_option("--random", s->count, "Number of random shapes")->capture_default_str();
   sh->add_option("--seed", s->seed, "First seed")->capture_default_str();
   sh->add_flag("--presets", s->presets, "Show the model's presets instead of random shapes");
+  sh->add_option("--prior", s->prior, "random shapes from: design (the model's design prior) or uniform")
+      ->check(CLI::IsMember({"design", "uniform"}))
+      ->capture_default_str();
   sh->add_option("--size", s->size, "Tile size in pixels")->capture_default_str();
   sh->add_option("--columns", s->columns, "Columns (default: about sqrt(1.5 N))");
   sh->add_option("--out", s->out, "Output PNG")->required();

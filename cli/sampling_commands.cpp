@@ -16,6 +16,8 @@
 #include "procspace/sampling/ctree.hpp"
 #include "procspace/sampling/ctree_plot.hpp"
 #include "procspace/sampling/dataset.hpp"
+#include "procspace/sampling/kde/landmark_store.hpp"
+#include "procspace/sampling/pool.hpp"
 #include "procspace/sampling/qmc.hpp"
 #include "procspace/sampling/sampler.hpp"
 
@@ -44,6 +46,20 @@ void add_qmc(CLI::App& app) {
   sub->add_option("--out", args->out, "output Newick file")->required();
 }
 
+// The pool of a sampling run: prior, and a share of KDE draws from a landmark store.
+PoolSource pool_source(const ProceduralModel& model, const std::string& prior, const std::string& landmarks,
+                       double kde_fraction) {
+  PoolSource pool;
+  pool.prior = parse_prior(prior);
+  pool.kde_fraction = kde_fraction;
+  if (!landmarks.empty()) {
+    pool.landmarks = kde::LandmarkStore(landmarks).normalized(model);
+    pool.landmarks_path = landmarks;
+  }
+  if (kde_fraction > 0.0 && landmarks.empty()) throw Error("--kde-fraction needs --kde-landmarks FILE");
+  return pool;
+}
+
 void add_sample(CLI::App& app) {
   struct Args {
     std::string model, out;
@@ -51,45 +67,26 @@ void add_sample(CLI::App& app) {
     uint64_t seed = 1;
     double w = 0.5;
     int threads = 2;
-    std::string rule = "energy";
-    double probability_power = 0.0;
+    std::string rule = "energy", prior = "design", landmarks;
+    double probability_power = 0.0, kde_fraction = 0.0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* sub =
       add_command(app, "sample", "C-tree sampling of a model's shape space into a dataset folder", [args] {
         const ProceduralModel& model = procspace::model(args->model);
-        FeatureOptions feature_options;
-        std::unique_ptr<FeatureExtractor> extractor = make_feature_extractor(args->model, feature_options);
-        SamplerOptions options;
-        options.dimension = model.spec().size();
-        options.target = args->target;
-        options.batch = args->batch;
-        options.seed = args->seed;
-        options.w = args->w;
-        options.max_iterations = args->max_iter;
-        options.rule =
+        SampleOptions options;
+        options.sampler.target = args->target;
+        options.sampler.batch = args->batch;
+        options.sampler.seed = args->seed;
+        options.sampler.w = args->w;
+        options.sampler.max_iterations = args->max_iter;
+        options.sampler.rule =
             args->rule == "probability" ? SubsampleRule::kProbability : SubsampleRule::kEnergyThinning;
-        options.probability_power = args->probability_power;
+        options.sampler.probability_power = args->probability_power;
+        options.pool = pool_source(model, args->prior, args->landmarks, args->kde_fraction);
+        options.threads = args->threads;
         g_cancel.store(false);
         const auto previous = std::signal(SIGINT, on_sigint);
-        const FeatureFn features = [&](const std::vector<std::vector<double>>& unit) {
-          std::vector<FeatureVector> out;
-          constexpr size_t kChunk = 64;  // check Ctrl-C between chunks
-          for (size_t start = 0; start < unit.size(); start += kChunk) {
-            if (g_cancel.load()) throw CancelledError("sampling cancelled (Ctrl-C); no dataset written");
-            std::vector<Params> raw;
-            for (size_t i = start; i < std::min(unit.size(), start + kChunk); ++i)
-              raw.push_back(model.spec().denormalize(unit[i]));
-            for (auto& f : extract_features(model, raw, feature_options, args->threads))
-              out.push_back(std::move(f));
-            fmt::print(stderr, "\r  features {}/{}", std::min(unit.size(), start + kChunk), unit.size());
-          }
-          fmt::print(stderr, "\n");
-          return out;
-        };
-        const FeatureDistanceFn distance = [&](const FeatureVector& a, const FeatureVector& b) {
-          return double(extractor->distance(a, b));
-        };
         const ProgressFn progress = [](const SamplerProgress& p) {
           const std::string tree =
               p.quartets > 0 ? fmt::format(", C-tree of {} with {} quartets", p.ctree_size, p.quartets)
@@ -98,24 +95,29 @@ void add_sample(CLI::App& app) {
                      p.iteration, p.pool_size, tree, p.energy, p.elapsed_seconds, p.eta_seconds);
           if (!p.message.empty()) fmt::print(stderr, "{}\n", p.message);
         };
-        SamplerResult result;
+        const BatchProgressFn batch = [](size_t done, size_t total) {
+          fmt::print(stderr, "\r  features {}/{}{}", done, total, done == total ? "\n" : "");
+        };
+        SampleResult sampled;
         try {
-          result = run_ctree_sampler(options, features, distance, progress, &g_cancel);
+          sampled = sample_dataset(model, options, progress, batch, &g_cancel);
         } catch (const CancelledError&) {
           std::signal(SIGINT, previous);
           throw CancelledError("sampling cancelled (Ctrl-C); no dataset written");
         }
         std::signal(SIGINT, previous);
-        save_dataset(make_dataset(result, options, model.name(), model.spec().hash(), extractor->layout()),
-                     args->out);
-        fmt::print("{} samples from a pool of {} in {} iterations{} -> {}\n", result.selected.size(),
-                   result.pool_seeds.size(), result.iterations(),
-                   result.converged ? "" : " (iteration cap, eq. 2 not met)", args->out);
+        const Dataset& dataset = sampled.dataset;
+        save_dataset(dataset, args->out);
         fmt::print(
-            "spread: selected E = {:.6g}, nn CV = {:.3f}; uniform parameters (first {} drawn) E = {:.6g}, "
-            "nn CV = {:.3f}\n",
-            result.selected_spread.energy, result.selected_spread.nn_cv, result.selected.size(),
-            result.uniform_spread.energy, result.uniform_spread.nn_cv);
+            "{} samples ({} prior{}) from a pool of {} in {} iterations{} -> {}\n", dataset.rows(),
+            dataset.prior,
+            dataset.kde_fraction > 0 ? fmt::format(", {:.0f}% KDE draws", 100 * dataset.kde_fraction) : "",
+            dataset.pool_size, dataset.iterations(),
+            dataset.converged ? "" : " (iteration cap, eq. 2 not met)", args->out);
+        fmt::print(
+            "spread: selected E = {:.6g}, nn CV = {:.3f}; pool draws (first {}) E = {:.6g}, nn CV = {:.3f}\n",
+            sampled.selected_spread.energy, sampled.selected_spread.nn_cv, dataset.rows(),
+            sampled.pool_spread.energy, sampled.pool_spread.nn_cv);
       });
   sub->add_option("model", args->model, "model name (containers, trees)")->required();
   sub->add_option("--target", args->target, "samples in the dataset (N)")->required();
@@ -129,6 +131,13 @@ void add_sample(CLI::App& app) {
       ->check(CLI::IsMember({"energy", "probability"}));
   sub->add_option("--probability-power", args->probability_power,
                   "energy rule: exponent of m P_i (eq. 1) beside e_i (eq. 4); 0 = energy alone");
+  sub->add_option("--prior", args->prior, "pool draws: design (the model's design prior) or uniform")
+      ->check(CLI::IsMember({"design", "uniform"}))
+      ->capture_default_str();
+  sub->add_option("--kde-landmarks", args->landmarks, "landmark store whose KDE adds draws to the pool")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--kde-fraction", args->kde_fraction, "share of pool draws from the landmarks' KDE")
+      ->check(CLI::Range(0.0, 1.0));
 }
 
 void add_ctree_plot(CLI::App& app) {
@@ -152,14 +161,15 @@ void add_ctree_plot(CLI::App& app) {
                 fmt::format("{}: selected leaf {} is not in the C-tree", args->dataset, pool_index));
           selected[it->second] = true;
         }
-        // Thumbnails: leaf labels are pool indices, and pool sample k is sample_seed(dataset seed, k).
+        // Thumbnails: leaf labels are pool indices, and pool sample k is the draw of sample_seed(seed, k).
         const ProceduralModel& model = procspace::model(dataset.model);
+        const DrawFn draw = make_pool_draw(
+            model, pool_source(model, dataset.prior, dataset.kde_landmarks, dataset.kde_fraction));
         std::unique_ptr<Renderer> renderer = args->thumbnails > 0 ? make_offscreen_renderer() : nullptr;
         const View view = dataset.model == "trees" ? front_view() : three_quarter_view();
         const LeafThumbnailFn thumbnail = [&](size_t leaf) {
           const uint64_t seed = sample_seed(dataset.seed, std::stoull(tree.labels[leaf]));
-          const Mesh mesh =
-              model.generate(model.spec().denormalize(unit_params_from_seed(seed, model.spec().size())));
+          const Mesh mesh = model.generate(model.spec().denormalize(draw(seed)));
           return renderer->shaded(mesh, view, 96, 96);
         };
         write_png(plot_ctree(tree, selected, thumbnail, args->thumbnails, args->size), args->out);

@@ -23,6 +23,7 @@
 #include "procspace/models/mesh_io.hpp"
 #include "procspace/models/params_io.hpp"
 #include "procspace/sampling/dataset.hpp"
+#include "procspace/sampling/pool.hpp"
 #include "procspace/sampling/sampler.hpp"
 #include "procspace/train/autoencoder.hpp"
 #include "procspace/train/dissimilarity.hpp"
@@ -367,6 +368,7 @@ struct PipelineArgs {
   uint64_t seed = 1;
   int threads = 2, epochs = 200, search_epochs = 60, folds = 10, cv_epochs = 60, grid_count = 6, tile = 128;
   std::string densities = "3,4,5,6";
+  std::string prior = "design";  // the sampler's pool
 };
 
 // One pipeline stage: its output is reused when the state file records the same key (its options and
@@ -391,39 +393,28 @@ nlohmann::json read_json_file(const std::string& path) {
   }
 }
 
-// sampling/'s C-tree sampler with the features `procspace sample` uses, checking Ctrl-C between chunks.
-Dataset sample_dataset(const ProceduralModel& m, const PipelineArgs& a) {
-  const FeatureOptions feature_options;
-  const std::unique_ptr<FeatureExtractor> extractor = make_feature_extractor(m.name(), feature_options);
-  SamplerOptions options;
-  options.dimension = m.spec().size();
-  options.target = a.target;
-  options.seed = a.seed;
-  options.max_iterations = a.max_iter;
-  const FeatureFn features = [&](const std::vector<std::vector<double>>& unit) {
-    std::vector<FeatureVector> out;
-    constexpr size_t kChunk = 64;
-    for (size_t start = 0; start < unit.size(); start += kChunk) {
-      check_cancel("sampling");
-      std::vector<Params> raw;
-      for (size_t i = start; i < std::min(unit.size(), start + kChunk); ++i)
-        raw.push_back(m.spec().denormalize(unit[i]));
-      for (auto& f : extract_features(m, raw, feature_options, a.threads)) out.push_back(std::move(f));
-      fmt::print(stderr, "\r  features {}/{}", std::min(unit.size(), start + kChunk), unit.size());
-    }
-    fmt::print(stderr, "\n");
-    return out;
-  };
-  const FeatureDistanceFn distance = [&](const FeatureVector& x, const FeatureVector& y) {
-    return double(extractor->distance(x, y));
-  };
+// sampling/'s sample_dataset as `procspace sample` runs it, checking Ctrl-C between chunks.
+Dataset sample_pipeline_dataset(const ProceduralModel& m, const PipelineArgs& a) {
+  SampleOptions options;
+  options.sampler.target = a.target;
+  options.sampler.seed = a.seed;
+  options.sampler.max_iterations = a.max_iter;
+  options.pool.prior = parse_prior(a.prior);
+  options.threads = a.threads;
   const ProgressFn progress = [](const SamplerProgress& p) {
     fmt::print(stderr, "  iteration {}: pool {}, {} quartets, E = {:.6g}, {:.0f} s\n", p.iteration,
                p.pool_size, p.quartets, p.energy, p.elapsed_seconds);
     if (!p.message.empty()) fmt::print(stderr, "  {}\n", p.message);
   };
-  const SamplerResult result = run_ctree_sampler(options, features, distance, progress, &g_cancel);
-  return make_dataset(result, options, m.name(), m.spec().hash(), extractor->layout());
+  const BatchProgressFn batch = [](size_t done, size_t total) {
+    fmt::print(stderr, "\r  features {}/{}{}", done, total, done == total ? "\n" : "");
+  };
+  try {
+    return sample_dataset(m, options, progress, batch, &g_cancel).dataset;
+  } catch (const CancelledError&) {
+    check_cancel("sampling");
+    throw;
+  }
 }
 
 void run_pipeline(const PipelineArgs& a) {
@@ -469,8 +460,8 @@ void run_pipeline(const PipelineArgs& a) {
 
   std::vector<Stage> stages;
   stages.push_back({"dataset",
-                    fmt::format("model={} spec={} target={} max_iter={} seed={}", a.model, hash, a.target,
-                                a.max_iter, a.seed),
+                    fmt::format("model={} spec={} target={} max_iter={} seed={} prior={}", a.model, hash,
+                                a.target, a.max_iter, a.seed, a.prior),
                     {},
                     [&] {
                       const Dataset d = load_dataset(dataset_dir, hash);
@@ -480,7 +471,7 @@ void run_pipeline(const PipelineArgs& a) {
                     },
                     [&] {
                       data.reset();
-                      const Dataset d = sample_dataset(m, a);
+                      const Dataset d = sample_pipeline_dataset(m, a);
                       save_dataset(d, dataset_dir);
                       return fmt::format("{} rows from a pool of {} in {} iterations{}", d.rows(),
                                          d.pool_size, d.iterations(), d.converged ? "" : " (cap)");
@@ -728,6 +719,9 @@ void add_train_commands(CLI::App& app) {
   pipeline->add_option("--target", pipe->target, "samples in the dataset")->capture_default_str();
   pipeline->add_option("--max-iter", pipe->max_iter, "sampler iteration cap")->capture_default_str();
   pipeline->add_option("--seed", pipe->seed, "master seed")->capture_default_str();
+  pipeline->add_option("--prior", pipe->prior, "sampler pool: design (the model's design prior) or uniform")
+      ->check(CLI::IsMember({"design", "uniform"}))
+      ->capture_default_str();
   pipeline->add_option("--threads", pipe->threads, "feature extraction workers")->capture_default_str();
   pipeline->add_option("--epochs", pipe->epochs, "fine-tuning epochs (layer-wise: half)")
       ->capture_default_str();

@@ -173,7 +173,10 @@ TextonDictionary trees_texton_dictionary(const FeatureOptions& options, Renderer
   const ProceduralModel& trees = model("trees");
   std::vector<Image> greys, masks;
   for (int i = 0; i < options.texton_training_shapes; ++i) {
-    const Mesh mesh = trees.generate(trees.random(options.textons.seed + static_cast<uint64_t>(i)));
+    // Uniform draws, as when the shipped dictionaries were learned: the design prior must not change
+    // features.
+    const Mesh mesh =
+        trees.generate(trees.random(options.textons.seed + static_cast<uint64_t>(i), Prior::kUniform));
     if (mesh.empty()) continue;
     greys.push_back(front_render(renderer, mesh, options.size));
     masks.push_back(foreground_mask(greys.back()));

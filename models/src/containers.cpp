@@ -124,11 +124,11 @@ struct PriorEntry {
   double absent, absent_value;  // absent_value kNone: the minimum
 };
 constexpr PriorEntry kPriors[] = {
-    {"body.radius_bottom", Kind::kUniform, 0.05, 0.45, 0, kNone},
-    {"body.radius_lower", Kind::kUniform, 0.05, 0.45, 0, kNone},
-    {"body.radius_middle", Kind::kUniform, 0.05, 0.45, 0, kNone},
-    {"body.radius_upper", Kind::kUniform, 0.05, 0.45, 0, kNone},
-    {"body.radius_top", Kind::kUniform, 0.05, 0.45, 0, kNone},
+    {"body.radius_bottom", Kind::kUniform, 0.08, 0.4, 0, kNone},
+    {"body.radius_lower", Kind::kUniform, 0.08, 0.4, 0, kNone},
+    {"body.radius_middle", Kind::kUniform, 0.08, 0.4, 0, kNone},
+    {"body.radius_upper", Kind::kUniform, 0.06, 0.4, 0, kNone},
+    {"body.radius_top", Kind::kUniform, 0.05, 0.4, 0, kNone},
     {"body.smoothness", Kind::kUniform, kNone, kNone, 0.5, 1.0},
     {"body.sides", Kind::kCount, kNone, kNone, 0, kNone},
     {"body.polygonality", Kind::kUniform, 0.5, 1.0, 0.6, kNone},
@@ -140,7 +140,7 @@ constexpr PriorEntry kPriors[] = {
     {"body.rib_depth", Kind::kUniform, 0.01, 0.06, 0.75, kNone},
     {"rim.height", Kind::kLogUniform, 0.004, 0.04, 0, kNone},
     {"rim.thickness", Kind::kUniform, 0.0, 0.02, 0, kNone},
-    {"rim.flare", Kind::kUniform, 0.0, 0.07, 0, kNone},
+    {"rim.flare", Kind::kUniform, 0.0, 0.04, 0, kNone},
     {"rim.wave_amplitude", Kind::kUniform, 0.005, 0.03, 0.8, kNone},
     {"rim.wave_count", Kind::kCount, 3, 10, 0, kNone},
     {"rim.spout", Kind::kUniform, 0.1, 0.3, 0.85, kNone},
@@ -152,8 +152,11 @@ constexpr PriorEntry kPriors[] = {
     {"rods.count", Kind::kCount, 3, 12, 0.7, kNone},
     {"rods.radius", Kind::kLogUniform, kNone, kNone, 0, kNone},
     {"rods.twist", Kind::kUniform, kNone, kNone, 0.6, 0.0},
-    {"rods.ring_thickness", Kind::kUniform, 0.006, 0.02, 0.5, kNone},
+    {"rods.offset", Kind::kUniform, 0.0, 0.03, 0, kNone},
+    {"rods.lean", Kind::kUniform, -0.05, 0.1, 0.6, 0.0},
+    {"rods.ring_thickness", Kind::kUniform, 0.006, 0.016, 0.5, kNone},
     {"base.depth", Kind::kCount, 1, 3, 0.45, kNone},
+    {"base.width", Kind::kLogUniform, 0.06, 0.3, 0, kNone},
     {"base.height", Kind::kLogUniform, kNone, kNone, 0, kNone},
     {"handles.count", Kind::kCount, 1, 3, 0.5, kNone},
     {"handles.thickness", Kind::kLogUniform, 0.008, 0.03, 0, kNone},
@@ -166,6 +169,52 @@ constexpr PriorEntry kPriors[] = {
 static_assert(kParamCount == 72, "Yumer et al. 2015: the Containers set has 72 parameters");
 
 // Index of a parameter, resolved at compile time (an unknown name does not compile).
+// The settings of each optional part, idle while the part is absent (ParamPrior::needs).
+constexpr std::pair<std::string_view, std::string_view> kNeeds[] = {
+    {"body.sides", "body.polygonality"},
+    {"body.rotation", "body.polygonality"},
+    {"body.rib_count", "body.rib_depth"},
+    {"rim.wave_count", "rim.wave_amplitude"},
+    {"panels.rows", "panels.count"},
+    {"panels.width", "panels.count"},
+    {"panels.height", "panels.count"},
+    {"panels.center", "panels.count"},
+    {"panels.row_spacing", "panels.rows"},
+    {"panels.taper", "panels.count"},
+    {"panels.depth", "panels.count"},
+    {"panels.offset", "panels.count"},
+    {"panels.phase", "panels.count"},
+    {"panels.bulge", "panels.count"},
+    {"panels.slant", "panels.count"},
+    {"rods.radius", "rods.count"},
+    {"rods.start", "rods.count"},
+    {"rods.end", "rods.count"},
+    {"rods.offset", "rods.count"},
+    {"rods.lean", "rods.count"},
+    {"rods.twist", "rods.count"},
+    {"rods.follow", "rods.count"},
+    {"rods.phase", "rods.count"},
+    {"rods.taper", "rods.count"},
+    {"rods.ring_thickness", "rods.count"},
+    {"base.scale_ratio", "base.depth"},
+    {"base.height_ratio", "base.depth"},
+    {"base.spike", "base.depth"},
+    {"base.spread", "base.depth"},
+    {"handles.phase", "handles.count"},
+    {"handles.bottom", "handles.count"},
+    {"handles.span", "handles.count"},
+    {"handles.reach", "handles.count"},
+    {"handles.thickness", "handles.count"},
+    {"handles.width", "handles.count"},
+    {"handles.droop", "handles.count"},
+    {"handles.bail_height", "handles.bail_thickness"},
+    {"handles.bail_angle", "handles.bail_thickness"},
+    {"lid.height", "lid.size"},
+    {"lid.dome", "lid.size"},
+    {"lid.knob", "lid.size"},
+    {"lid.lift", "lid.size"},
+};
+
 constexpr size_t find_entry(std::string_view name) {
   for (size_t i = 0; i < kParamCount; ++i)
     if (kEntries[i].name == name) return i;
@@ -178,6 +227,8 @@ consteval size_t at(std::string_view name) {
 constexpr bool priors_name_parameters() {
   for (const PriorEntry& q : kPriors)
     if (find_entry(q.name) == kParamCount) return false;
+  for (const auto& [name, needs] : kNeeds)
+    if (find_entry(name) == kParamCount || find_entry(needs) == kParamCount) return false;
   return true;
 }
 static_assert(priors_name_parameters(), "every prior entry names a Containers parameter");
@@ -628,6 +679,10 @@ class ContainersModel : public ProceduralModel {
   }
   const ParamSpec& spec() const override { return spec_; }
   const std::vector<Preset>& presets() const override { return presets_; }
+  const DesignPrior& design_prior() const override {
+    static const DesignPrior prior{.preset_weight = 0.65};  // free draws' profiles are often odd
+    return prior;
+  }
 
   Mesh generate(const Params& raw) const override {
     spec_.validate(raw);
@@ -666,6 +721,7 @@ class ContainersModel : public ProceduralModel {
       prior.lo = q.lo, prior.hi = q.hi;
       prior.absent = q.absent, prior.absent_value = q.absent_value;
     }
+    for (const auto& [name, needs] : kNeeds) params[find_entry(name)].prior.needs = needs;
     return ParamSpec(std::move(params));
   }
 

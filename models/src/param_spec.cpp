@@ -54,6 +54,14 @@ ParamSpec::ParamSpec(std::vector<Param> params) : params_(std::move(params)) {
     if (!index_.emplace(p.name, i).second)
       throw ParamError(fmt::format("parameter '{}' is defined twice", p.name));
   }
+  for (const Param& p : params_) {
+    if (p.prior.needs.empty()) continue;
+    const auto it = index_.find(p.prior.needs);
+    if (it == index_.end() || !(params_[it->second].prior.absent > 0.0))
+      throw ParamError(
+          fmt::format("parameter '{}': prior needs '{}', which is not a parameter with an absent mass",
+                      p.name, p.prior.needs));
+  }
 }
 
 std::optional<size_t> ParamSpec::find(const std::string& name) const {

@@ -93,23 +93,24 @@ Params draw_near_presets(const ProceduralModel& m, Draws& d) {
   const ParamSpec& spec = m.spec();
   const DesignPrior& prior = m.design_prior();
   const std::vector<Preset>& presets = m.presets();
-  const std::vector<double> a = spec.normalize(m.preset(presets[d.index(presets.size())].name));
-  std::vector<double> unit = a;
+  const size_t first = d.index(presets.size());
+  const Params a = m.preset(presets[first].name);
+  Params raw = a;  // a blend of raw values is the blend of normalized ones
   if (presets.size() > 1 && d.chance(prior.blend)) {
-    const std::vector<double> b = spec.normalize(m.preset(presets[d.index(presets.size())].name));
+    const size_t other = (first + 1 + d.index(presets.size() - 1)) % presets.size();  // never the first
+    const Params b = m.preset(presets[other].name);
     const double t = d.uniform();
     std::map<std::string, bool> from_b;  // per group, for its discrete parameters
     for (size_t i = 0; i < spec.size(); ++i) {
       if (!spec[i].prior.discrete()) {
-        unit[i] = (1.0 - t) * a[i] + t * b[i];
+        raw[i] = std::clamp((1.0 - t) * a[i] + t * b[i], spec[i].min, spec[i].max);
         continue;
       }
       const auto [it, fresh] = from_b.try_emplace(group_of(spec[i].name), false);
       if (fresh) it->second = d.chance(t);
-      unit[i] = it->second ? b[i] : a[i];
+      raw[i] = it->second ? b[i] : a[i];
     }
   }
-  Params raw = spec.denormalize(unit);
   for (size_t i = 0; i < spec.size(); ++i) {
     const Param& p = spec[i];
     if (d.chance(prior.redraw)) {
@@ -133,9 +134,21 @@ Params ProceduralModel::random(uint64_t seed, Prior prior) const {
     for (double& u : unit) u = d.uniform();  // the draws of every release before the design prior
     return s.denormalize(unit);
   }
-  if (!presets().empty() && d.chance(design_prior().preset_weight)) return draw_near_presets(*this, d);
   Params raw(s.size());
-  for (size_t i = 0; i < s.size(); ++i) raw[i] = draw(s[i], d);
+  if (!presets().empty() && d.chance(design_prior().preset_weight))
+    raw = draw_near_presets(*this, d);
+  else
+    for (size_t i = 0; i < s.size(); ++i) raw[i] = draw(s[i], d);
+  // Settings of absent parts are idle; repeated until nothing changes, for chains (rows need panels).
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (size_t i = 0; i < s.size(); ++i) {
+      if (s[i].prior.needs.empty()) continue;
+      const size_t j = s.index_of(s[i].prior.needs);
+      if (raw[j] == s[j].absent_value() && raw[i] != s[i].inactive_value())
+        raw[i] = s[i].inactive_value(), changed = true;
+    }
+  }
   return raw;
 }
 

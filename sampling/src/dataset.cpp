@@ -18,6 +18,10 @@ void Dataset::validate() const {
   const auto fail = [](const std::string& why) { throw ValidationError(fmt::format("dataset: {}", why)); };
   if (model.empty()) fail("field 'model' is empty");
   if (spec_hash.empty()) fail("field 'spec_hash' is empty");
+  if (prior != "design" && prior != "uniform")
+    fail(fmt::format("pool prior '{}' is not design or uniform", prior));
+  if (!(kde_fraction >= 0.0 && kde_fraction <= 1.0))
+    fail(fmt::format("pool kde_fraction = {} is not in [0, 1]", kde_fraction));
   params.validate();
   features.validate();
   if (params.rows == 0 || params.cols == 0) fail("params is empty");
@@ -119,6 +123,10 @@ void save_dataset(const Dataset& dataset, const std::string& dir) {
       {"pool_size", dataset.pool_size},
       {"feature_layout", layout},
       {"sample_seeds", dataset.sample_seeds},
+      {"pool",
+       {{"prior", dataset.prior},
+        {"kde_fraction", dataset.kde_fraction},
+        {"kde_landmarks", dataset.kde_landmarks}}},
       {"selected_leaves", dataset.selected_leaves},
       {"ctree", dataset.ctree_newick},
   };
@@ -171,6 +179,17 @@ Dataset load_dataset(const std::string& dir, const std::string& expected_spec_ha
   get("sample_seeds", d.sample_seeds);
   get("selected_leaves", d.selected_leaves);
   get("ctree", d.ctree_newick);
+  if (m.contains("pool")) {  // absent before the design prior: uniform draws
+    nlohmann::json pool;
+    get("pool", pool);
+    try {
+      d.prior = pool.at("prior").get<std::string>();
+      d.kde_fraction = pool.at("kde_fraction").get<double>();
+      d.kde_landmarks = pool.at("kde_landmarks").get<std::string>();
+    } catch (const nlohmann::json::exception&) {
+      throw FormatError(fmt::format("{}: field 'pool' is malformed ({})", manifest_path, pool.dump()));
+    }
+  }
   nlohmann::json layout;
   get("feature_layout", layout);
   if (!layout.is_array())

@@ -117,8 +117,19 @@ SamplerResult run_ctree_sampler(const SamplerOptions& options, const FeatureFn& 
   const size_t initial = options.initial ? options.initial : 2 * options.target;
   const size_t batch = options.batch ? options.batch : std::max<size_t>(1, options.target / 2);
 
+  const DrawFn draw = options.draw ? options.draw : [&](uint64_t seed) {
+    return unit_params_from_seed(seed, options.dimension);
+  };
+  const auto draw_checked = [&](uint64_t seed) {
+    std::vector<double> unit = draw(seed);
+    if (unit.size() != options.dimension)
+      throw ValidationError(fmt::format("pool draw of seed {} has {} parameters, not {}", seed, unit.size(),
+                                        options.dimension));
+    return unit;
+  };
   SamplerResult result;
   std::vector<FeatureVector> pool_features;
+  std::vector<std::vector<double>> pool_params;
   std::vector<size_t> members;  // pool indices of the shapes in this iteration's C-tree
   Eigen::MatrixXf distances;    // among `members`
   std::mt19937_64 rng(options.seed);
@@ -130,8 +141,9 @@ SamplerResult run_ctree_sampler(const SamplerOptions& options, const FeatureFn& 
     for (size_t k = 0; k < add; ++k) {
       const uint64_t seed = sample_seed(options.seed, old_size + k);
       result.pool_seeds.push_back(seed);
-      new_params.push_back(unit_params_from_seed(seed, options.dimension));
+      new_params.push_back(draw_checked(seed));
     }
+    pool_params.insert(pool_params.end(), new_params.begin(), new_params.end());
     std::vector<FeatureVector> new_features = features(new_params);
     if (new_features.size() != add)
       throw ValidationError(
@@ -161,8 +173,8 @@ SamplerResult run_ctree_sampler(const SamplerOptions& options, const FeatureFn& 
       if (i % 64 == 0) check_cancel();
     }
     distances = std::move(grown);
-    if (iteration == 1)  // the first N drawn: a uniform parameter sample of the target size
-      result.uniform_spread =
+    if (iteration == 1)  // the first N drawn: a plain sample of the pool's distribution, of the target size
+      result.pool_spread =
           set_spread(distances.topLeftCorner(Eigen::Index(options.target), Eigen::Index(options.target)));
 
     // (2) the C-tree over them, (3) subsampling back to N.
@@ -216,7 +228,7 @@ SamplerResult run_ctree_sampler(const SamplerOptions& options, const FeatureFn& 
   result.selected = members;  // already increasing: kept in pool order
   result.selected_spread = set_spread(distances);
   for (size_t i : result.selected) {
-    result.params.push_back(unit_params_from_seed(result.pool_seeds[i], options.dimension));
+    result.params.push_back(pool_params[i]);
     result.features.push_back(pool_features[i]);
   }
   return result;

@@ -189,8 +189,8 @@ TEST(Sampler, SubsampleIsMoreEvenThanUniformParameterSampling) {
   EXPECT_NEAR(r.selected_spread.energy, ctree.energy, 1e-5);
   EXPECT_NEAR(r.selected_spread.nn_cv, ctree.cv, 1e-4);
   // The sampler's own baseline, its first N draws, is as clumped as the independent uniform sample.
-  EXPECT_GT(r.uniform_spread.nn_cv, 0.8);
-  EXPECT_LT(r.uniform_spread.energy, 0.035);
+  EXPECT_GT(r.pool_spread.nn_cv, 0.8);
+  EXPECT_LT(r.pool_spread.energy, 0.035);
   EXPECT_GT(r.energies.back(), r.energies.front());  // and rises as the set spreads out
 }
 

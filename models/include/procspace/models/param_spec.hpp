@@ -20,6 +20,9 @@ struct ParamPrior {
   double absent = 0.0;                                             // probability of absent_value
   double absent_value = std::numeric_limits<double>::quiet_NaN();  // raw value; NaN: the minimum
   double snap = 0.9;  // kCount: probability that a draw is rounded to the nearest integer
+  // A parameter with an absent mass; while it is absent this one is idle and drawn at inactive_value() (the
+  // panels' width without panels): a part's settings do not vary when the part is not there.
+  std::string needs;
   // Optional parts and counts keep one preset's value in a blend instead of interpolating (no fragments).
   bool discrete() const { return kind == Kind::kCount || absent > 0.0; }
 };
@@ -35,6 +38,7 @@ struct Param {
   double prior_lo() const { return std::isnan(prior.lo) ? min : prior.lo; }
   double prior_hi() const { return std::isnan(prior.hi) ? max : prior.hi; }
   double absent_value() const { return std::isnan(prior.absent_value) ? min : prior.absent_value; }
+  double inactive_value() const { return prior.absent > 0.0 ? absent_value() : default_value; }
 };
 
 // Raw (unnormalized) parameter values, one per Param, in spec order.

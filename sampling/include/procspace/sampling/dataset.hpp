@@ -16,7 +16,10 @@ struct Dataset {
   std::string model;
   std::string spec_hash;               // ParamSpec::hash() of the model when sampled
   uint64_t seed = 0;                   // master seed of the sampler
-  std::vector<uint64_t> sample_seeds;  // per row: ProceduralModel::random(seed) regenerates the shape
+  std::vector<uint64_t> sample_seeds;  // per row: the pool draw of this seed (make_pool_draw) regenerates it
+  std::string prior = "uniform";       // the pool's prior (ProceduralModel::random); older datasets: uniform
+  double kde_fraction = 0.0;           // share of pool draws from the KDE of kde_landmarks
+  std::string kde_landmarks;           // landmark store the KDE draws came from (empty: none)
   std::vector<double> energies;        // E_t per iteration (eq. 3); iterations = energies.size()
   double w = 0.5;                      // eq. 2 weight used
   bool converged = false;              // eq. 2 held (false: stopped at the iteration cap)

@@ -59,8 +59,12 @@ std::vector<size_t> energy_thinning(const Eigen::MatrixXf& distances,
                                     const std::vector<double>& probabilities, size_t count,
                                     double power = 1.0);
 
+// The normalized parameters (in [0,1]^P) of pool sample seed s.
+using DrawFn = std::function<std::vector<double>(uint64_t seed)>;
+
 struct SamplerOptions {
   size_t dimension = 0;        // P, parameters per sample
+  DrawFn draw;                 // pool draws (empty: unit_params_from_seed, every parameter uniform)
   size_t target = 0;           // N, samples in the result
   size_t initial = 0;          // shapes in the C-tree of iteration 1 (0: 2 * target)
   size_t batch = 0;            // new random samples added to the N kept per later iteration (0: target / 2)
@@ -97,7 +101,7 @@ struct SamplerResult {
   CTree ctree;                              // last C-tree; leaves labelled by pool index ("17")
   bool converged = false;                   // eq. 2 held (false: stopped by max_iterations)
   SetSpread selected_spread;                // of the N selected
-  SetSpread uniform_spread;                 // of the first N drawn: uniform parameter sampling, same size
+  SetSpread pool_spread;                    // of the first N drawn: the pool's own distribution, same size
   size_t iterations() const { return energies.size(); }
 };
 

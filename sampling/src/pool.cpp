@@ -1,0 +1,69 @@
+#include "procspace/sampling/pool.hpp"
+
+#include <fmt/format.h>
+
+#include <memory>
+
+#include "procspace/sampling/kde/density.hpp"
+
+namespace procspace {
+
+void PoolSource::validate(size_t dimension) const {
+  if (!(kde_fraction >= 0.0 && kde_fraction <= 1.0))
+    throw ValidationError(fmt::format("pool: kde_fraction = {} is not in [0, 1]", kde_fraction));
+  if (kde_fraction > 0.0 && landmarks.rows() == 0)
+    throw ValidationError("pool: kde_fraction > 0 needs landmarks");
+  if (landmarks.rows() > 0 && size_t(landmarks.cols()) != dimension)
+    throw ValidationError(
+        fmt::format("pool: landmarks have {} parameters, the model {}", landmarks.cols(), dimension));
+}
+
+DrawFn make_pool_draw(const ProceduralModel& model, const PoolSource& source) {
+  source.validate(model.spec().size());
+  std::shared_ptr<const kde::KernelDensity> density;
+  if (source.kde_fraction > 0.0) density = std::make_shared<const kde::KernelDensity>(source.landmarks);
+  return [&model, prior = source.prior, fraction = source.kde_fraction, density](uint64_t seed) {
+    if (density) {
+      kde::Rng rng(seed ^ 0x6b64652d706f6f6cULL);  // "kde-pool": a stream apart from model.random(seed)
+      if (double(rng() >> 11) * 0x1.0p-53 < fraction) {
+        const Eigen::VectorXd x = density->sample(rng);
+        return std::vector<double>(x.data(), x.data() + x.size());
+      }
+    }
+    return model.spec().normalize(model.random(seed, prior));
+  };
+}
+
+SampleResult sample_dataset(const ProceduralModel& model, const SampleOptions& options,
+                            const ProgressFn& progress, const BatchProgressFn& batch_progress,
+                            const std::atomic<bool>* cancel) {
+  const std::unique_ptr<FeatureExtractor> extractor = make_feature_extractor(model.name(), options.features);
+  SamplerOptions sampler = options.sampler;
+  sampler.dimension = model.spec().size();
+  sampler.draw = make_pool_draw(model, options.pool);
+  const FeatureFn features = [&](const std::vector<std::vector<double>>& unit) {
+    std::vector<FeatureVector> out;
+    constexpr size_t kChunk = 64;  // cancel is checked between chunks
+    for (size_t start = 0; start < unit.size(); start += kChunk) {
+      if (cancel && cancel->load()) throw CancelledError("sampling cancelled");
+      std::vector<Params> raw;
+      for (size_t i = start; i < std::min(unit.size(), start + kChunk); ++i)
+        raw.push_back(model.spec().denormalize(unit[i]));
+      for (auto& f : extract_features(model, raw, options.features, options.threads))
+        out.push_back(std::move(f));
+      if (batch_progress) batch_progress(std::min(unit.size(), start + kChunk), unit.size());
+    }
+    return out;
+  };
+  const FeatureDistanceFn distance = [&](const FeatureVector& a, const FeatureVector& b) {
+    return double(extractor->distance(a, b));
+  };
+  const SamplerResult result = run_ctree_sampler(sampler, features, distance, progress, cancel);
+  Dataset d = make_dataset(result, sampler, model.name(), model.spec().hash(), extractor->layout());
+  d.prior = prior_name(options.pool.prior);
+  d.kde_fraction = options.pool.kde_fraction;
+  d.kde_landmarks = options.pool.landmarks_path;
+  return {std::move(d), result.selected_spread, result.pool_spread};
+}
+
+}  // namespace procspace
