@@ -1,7 +1,11 @@
 // Each cli/<area>_commands.cpp registers its subcommands on the app; main() parses and maps errors.
 #pragma once
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <functional>
+#include <string>
+
+#include "procspace/models/output_check.hpp"
 
 namespace procspace::cli {
 
@@ -17,5 +21,30 @@ void add_sampling_commands(CLI::App& app);  // qmc, sample, ctree-plot
 void add_train_commands(CLI::App& app);     // train, encode, decode, cv, eval, grid, pipeline
 void add_study_commands(CLI::App& app);     // study validate, default, simulate, report, export
 void add_kde_commands(CLI::App& app);       // kde logpdf, kde sample, map
+
+// Option checks CLI11 runs at parse time, before any work; a refusal reads "--opt: 'VALUE' is not ...".
+// A whole number in [lo, hi]: digits with an optional sign, no fraction, exponent or overflow.
+CLI::Validator whole(int64_t lo, int64_t hi);
+// A seed: a whole number in [0, 2^64 - 1].
+CLI::Validator seed();
+// A finite number in [lo, hi], or (lo, hi] when lo_open (for "must be positive").
+CLI::Validator finite(double lo, double hi, bool lo_open = false);
+// The word (e.g. "auto") or a finite number in [lo, hi].
+CLI::Validator word_or_finite(const std::string& word, double lo, double hi);
+// Comma-separated finite numbers in [lo, hi], between min_count and max_count of them.
+CLI::Validator finite_list(double lo, double hi, size_t min_count, size_t max_count);
+// Comma-separated whole numbers in [lo, hi], between min_count and max_count of them.
+CLI::Validator whole_list(int64_t lo, int64_t hi, size_t min_count, size_t max_count);
+
+// The .mtl file write_obj writes beside an .obj output, as an output of its own (no path for others).
+inline OutputPath material_output(const std::string& option, const std::string& out) {
+  const std::string mtl = obj_material_path(out);
+  return {option, mtl == out ? std::string() : mtl};
+}
+
+constexpr int64_t kMaxThreads = 256;    // worker / BLAS threads; more only slow a run down
+constexpr int64_t kMaxSamples = 10000;  // sampler target: its pool of 2N shapes keeps (2N)^2 distances
+constexpr int64_t kMaxEpochs = 100000;
+constexpr int64_t kMaxDensity = 32;  // eq. 7 grid points per latent axis: density^code shapes are rendered
 
 }  // namespace procspace::cli

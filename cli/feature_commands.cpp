@@ -113,6 +113,11 @@ FeatureOptions options_from(const FeatureArgs& a) {
 void run_features(const FeatureArgs& a) {
   const ProceduralModel& m = model(a.model);
   const FeatureOptions options = options_from(a);
+  // A texton dictionary that does not exist yet is learned and written.
+  const bool textons_exist = !a.textons.empty() && std::filesystem::exists(a.textons);
+  check_outputs({{"--params-csv", a.params_csv}, {"--textons", textons_exist ? a.textons : ""}},
+                {{"--out", a.out, OutputKind::kFile, {".npy"}},
+                 {"--textons", textons_exist ? "" : a.textons, OutputKind::kFile, {".json"}}});
   const std::vector<Params> rows = read_params_csv(m, a.params_csv);
   const auto start = std::chrono::steady_clock::now();
   auto last = start - std::chrono::seconds(1);
@@ -145,6 +150,7 @@ struct SilhouetteArgs {
 
 void run_silhouettes(const SilhouetteArgs& a) {
   const ProceduralModel& m = model(a.model);
+  check_outputs({{"--params", a.params}}, {{"--out", a.out, OutputKind::kFolderInto}});
   const NamedParams named = read_params_json(a.params);
   if (named.model != m.name())
     throw ParamError(
@@ -176,10 +182,15 @@ void add_feature_commands(CLI::App& app) {
                 "header of parameter names, one shape per row of raw values")
       ->required();
   f->add_option("--out", features->out, "output .npy (rows x feature size, float32)")->required();
-  f->add_option("--views", features->views, "light-field views (1..10)")->capture_default_str();
+  f->add_option("--views", features->views, "light-field views (1..10)")
+      ->capture_default_str()
+      ->check(whole(1, kLightFieldViews));
   f->add_option("--size", features->size, "silhouette / render size in pixels (16..256)")
-      ->capture_default_str();
-  f->add_option("--threads", features->threads, "worker threads, one renderer each")->capture_default_str();
+      ->capture_default_str()
+      ->check(whole(16, kMaxLightFieldSize));
+  f->add_option("--threads", features->threads, "worker threads, one renderer each")
+      ->capture_default_str()
+      ->check(whole(1, kMaxThreads));
   f->add_option("--tree-features", features->tree_features,
                 "trees: 'front' (2D render, paper) or 'light-field'")
       ->capture_default_str();
@@ -193,8 +204,12 @@ void add_feature_commands(CLI::App& app) {
   s->add_option("model", silhouettes->model, "containers or trees")->required();
   s->add_option("--params", silhouettes->params, "params JSON")->required();
   s->add_option("--out", silhouettes->out, "output folder")->required();
-  s->add_option("--views", silhouettes->views, "light-field views (1..10)")->capture_default_str();
-  s->add_option("--size", silhouettes->size, "image size in pixels")->capture_default_str();
+  s->add_option("--views", silhouettes->views, "light-field views (1..10)")
+      ->capture_default_str()
+      ->check(whole(1, kLightFieldViews));
+  s->add_option("--size", silhouettes->size, "image size in pixels")
+      ->capture_default_str()
+      ->check(whole(16, kMaxLightFieldSize));
 }
 
 }  // namespace procspace::cli

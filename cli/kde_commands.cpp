@@ -35,11 +35,14 @@ struct DensityArgs {
 void add_density_options(CLI::App* sub, DensityArgs& a) {
   auto* fixed = sub->add_flag("--fixed", a.fixed, "fixed bandwidth, Sigma_kk = c var_k (2008 §4)");
   auto* adaptive = sub->add_flag("--adaptive", a.adaptive, "adaptive shrunk bandwidth (2009 §5, default)");
-  auto* c = sub->add_option("--c", a.c, "fixed: bandwidth scale c (default: Silverman's rule)");
-  auto* alpha =
-      sub->add_option("--alpha", a.alpha, "adaptive: bandwidth smoothing alpha")->capture_default_str();
+  auto* c = sub->add_option("--c", a.c, "fixed: bandwidth scale c (default: Silverman's rule)")
+                ->check(finite(0.0, 1e6));
+  auto* alpha = sub->add_option("--alpha", a.alpha, "adaptive: bandwidth smoothing alpha")
+                    ->capture_default_str()
+                    ->check(finite(0.0, 1e6, true));
   auto* k =
-      sub->add_option("--k", a.k, "adaptive: k-th neighbour of the weights (default k = n, the dimension)");
+      sub->add_option("--k", a.k, "adaptive: k-th neighbour of the weights (default k = n, the dimension)")
+          ->check(whole(0, 1000000));
   sub->add_flag("--diagonal", a.diagonal, "adaptive: lambda = 1 diagonal fast path (2009 Appendix A)");
   fixed->excludes(adaptive);
   c->needs(fixed);
@@ -98,6 +101,7 @@ void add_logpdf(CLI::App& kde_app) {
   };
   auto a = std::make_shared<Args>();
   CLI::App* sub = add_command(kde_app, "logpdf", "log f^(x) of each query row under the landmarks' KDE", [a] {
+    check_outputs({{"--landmarks", a->landmarks}, {"--query", a->query}}, {{"--out", a->out}});
     const Eigen::MatrixXd landmarks = kde::read_kde_csv(a->landmarks);
     const Eigen::MatrixXd query = kde::read_kde_csv(a->query, {landmarks.cols(), true});
     const kde::KernelDensity f(landmarks, density_options(a->density));
@@ -124,8 +128,7 @@ void add_kde_sample(CLI::App& kde_app) {
   auto a = std::make_shared<Args>();
   CLI::App* sub =
       add_command(kde_app, "sample", "draws from f^, near a point (2009 §6.1), constrained (§6.2)", [a] {
-        if (a->n < 1 || a->n > 10'000'000) throw ParamError(fmt::format("--n {} is outside [1, 10^7]", a->n));
-        if (a->sigma0 < 0.0) throw ParamError(fmt::format("--sigma0 {} must be positive", a->sigma0));
+        check_outputs({{"--landmarks", a->landmarks}, {"--near", a->near}}, {{"--out", a->out}});
         const Eigen::MatrixXd landmarks = kde::read_kde_csv(a->landmarks);
         const kde::KernelDensity f(landmarks, density_options(a->density));
         const kde::Constraints fix = parse_fix(a->fix, f.dim());
@@ -157,13 +160,15 @@ void add_kde_sample(CLI::App& kde_app) {
                    fix.empty() ? "" : ", constrained", a->out);
       });
   sub->add_option("--landmarks", a->landmarks, "landmark CSV (normalized rows)")->required();
-  sub->add_option("--n", a->n, "number of samples")->required();
-  sub->add_option("--seed", a->seed, "random seed")->capture_default_str();
+  sub->add_option("--n", a->n, "number of samples")->required()->check(whole(1, 10'000'000));
+  sub->add_option("--seed", a->seed, "random seed")->capture_default_str()->check(seed());
   sub->add_option("--near", a->near, "CSV with one row x0: sample near it (2009 §6.1)");
   sub->add_option("--sigma0", a->sigma0,
-                  "with --near: isotropic Sigma0 = sigma0^2 I (default: §5.1's Sigma0)");
+                  "with --near: isotropic Sigma0 = sigma0^2 I (default: §5.1's Sigma0)")
+      ->check(finite(0.0, 1e3));
   sub->add_option("--local-alpha", a->local_alpha, "with --near and no --sigma0: alpha of Sigma0")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finite(0.0, 1e6, true));
   sub->add_option("--fix", a->fix, "constraints INDEX=VALUE,... (0-based, normalized, 2009 §6.2)");
   sub->add_option("--out", a->out, "output CSV, one sample per row")->required();
   add_density_options(sub, a->density);
@@ -216,8 +221,8 @@ void add_map(CLI::App& app) {
   CLI::App* sub =
       add_command(app, "map", "the KDE design-space map (Talton et al. 2008 §5) with icons, as PNG", [a] {
         const ProceduralModel& m = model(a->model);
-        if (a->width < 64 || a->width > 4096 || a->height < 64 || a->height > 4096)
-          throw ParamError(fmt::format("map size {}x{} is outside [64, 4096]", a->width, a->height));
+        // The landmark store is read and, seeded with the presets, written: it is no output to refuse.
+        check_outputs({{"--landmarks", a->landmarks}}, {{"--out", a->out, OutputKind::kFile, {".png"}}});
         if (a->icon_px < 16 || a->icon_px > std::min(a->width, a->height))
           throw ParamError(fmt::format("--icon-px {} is outside [16, min(width, height)]", a->icon_px));
         Eigen::MatrixXd landmarks;
@@ -270,15 +275,25 @@ void add_map(CLI::App& app) {
   sub->add_option("model", a->model, "model name (containers, trees)")->required();
   sub->add_option("--out", a->out, "output PNG")->required();
   sub->add_option("--center", a->centre, "view centre X,Y on the map plane (default: the landmarks' centre)");
-  sub->add_option("--zoom", a->zoom, "zoom; 1 shows every landmark")->capture_default_str();
+  sub->add_option("--zoom", a->zoom, "zoom; 1 shows every landmark")
+      ->capture_default_str()
+      ->check(finite(1e-3, 1e4));
   sub->add_option(
       "--landmarks", a->landmarks,
       "landmark store (SQLite); seeded with the presets if it holds none of MODEL (default: presets)");
-  sub->add_option("--width", a->width, "image width in pixels")->capture_default_str();
-  sub->add_option("--height", a->height, "image height in pixels")->capture_default_str();
-  sub->add_option("--icon-px", a->icon_px, "icon side in pixels")->capture_default_str();
-  sub->add_option("--icons", a->icons, "target number of icons")->capture_default_str();
-  sub->add_option("--seed", a->seed, "seed of the transient landmarks")->capture_default_str();
+  sub->add_option("--width", a->width, "image width in pixels")
+      ->capture_default_str()
+      ->check(whole(64, 4096));
+  sub->add_option("--height", a->height, "image height in pixels")
+      ->capture_default_str()
+      ->check(whole(64, 4096));
+  sub->add_option("--icon-px", a->icon_px, "icon side in pixels")
+      ->capture_default_str()
+      ->check(whole(16, 4096));
+  sub->add_option("--icons", a->icons, "target number of icons")
+      ->capture_default_str()
+      ->check(whole(0, 1000));
+  sub->add_option("--seed", a->seed, "seed of the transient landmarks")->capture_default_str()->check(seed());
 }
 
 }  // namespace

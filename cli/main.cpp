@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <exception>
+#include <string>
 
 #include "commands.hpp"
 #include "procspace/models/error.hpp"
@@ -13,6 +14,18 @@ CLI::App* add_command(CLI::App& app, const std::string& name, const std::string&
   sub->callback(std::move(action));
   return sub;
 }
+
+namespace {
+
+// Every error is one line on stderr (docs/RELIABILITY.md): CLI11's own messages included.
+std::string one_line(std::string text) {
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  return text;
+}
+
+}  // namespace
 
 }  // namespace procspace::cli
 
@@ -28,13 +41,14 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    fmt::print(stderr, "procspace: {} (see --help)\n", procspace::cli::one_line(e.what()));
+    return 2;
   } catch (const procspace::Error& e) {
-    fmt::print(stderr, "procspace: {}\n", e.what());
+    fmt::print(stderr, "procspace: {}\n", procspace::cli::one_line(e.what()));
     return 2;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "procspace: internal error: {}\n", e.what());
+    fmt::print(stderr, "procspace: internal error: {}\n", procspace::cli::one_line(e.what()));
     return 1;
   }
   return 0;

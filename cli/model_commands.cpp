@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "commands.hpp"
 #include "procspace/features/image.hpp"
@@ -18,15 +19,6 @@ namespace {
 
 std::string extension(const std::string& path) {
   return std::filesystem::path(path).extension().string();
-}
-
-void require_extension(const std::string& path, std::initializer_list<const char*> allowed) {
-  const std::string ext = extension(path);
-  for (const char* a : allowed)
-    if (ext == a) return;
-  std::string list;
-  for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-  throw Error(fmt::format("'{}': unsupported extension '{}' (use {})", path, ext, list));
 }
 
 void print_models() {
@@ -82,23 +74,36 @@ Params choose_params(const ProceduralModel& m, const GenerateArgs& a) {
 
 void generate(const GenerateArgs& a) {
   const ProceduralModel& m = model(a.model);
-  if (!a.out.empty()) require_extension(a.out, {".obj", ".ply", ".glb", ".json"});
-  if (!a.png.empty()) require_extension(a.png, {".png"});
-  if (a.size < 16 || a.size > 4096) throw Error(fmt::format("--size {} is outside [16, 4096]", a.size));
   if (a.out.empty() && a.png.empty()) throw Error("nothing to write: give --out and/or --png");
+  check_outputs({{"--params", a.params_file}},
+                {{"--out", a.out, OutputKind::kFile, {".obj", ".ply", ".glb", ".json"}},
+                 material_output("--out", a.out),
+                 {"--png", a.png, OutputKind::kFile, {".png"}}});
   const Params params = choose_params(m, a);
   const Mesh mesh = m.generate(params);
-  if (!a.out.empty()) {
-    if (extension(a.out) == ".json")
-      write_params_json(m, params, a.out);
-    else
-      write_mesh(mesh, a.out);
+  // Everything is computed before the first file is written: a failure leaves no output.
+  std::optional<Image> image;
+  if (!a.png.empty()) image = make_offscreen_renderer()->shaded(mesh, three_quarter_view(), a.size, a.size);
+  std::vector<std::string> written;
+  try {
+    if (!a.out.empty()) {
+      if (extension(a.out) == ".json") {
+        write_params_json(m, params, a.out);
+      } else {
+        written.push_back(obj_material_path(a.out));
+        write_mesh(mesh, a.out);
+      }
+      written.push_back(a.out);
+    }
+    if (image) write_png(*image, a.png);
+  } catch (...) {
+    std::error_code ignored;
+    for (const std::string& path : written) std::filesystem::remove(path, ignored);
+    throw;
+  }
+  if (!a.out.empty())
     fmt::print("wrote {} ({} vertices, {} triangles)\n", a.out, mesh.vertex_count(), mesh.triangle_count());
-  }
-  if (!a.png.empty()) {
-    write_png(make_offscreen_renderer()->shaded(mesh, three_quarter_view(), a.size, a.size), a.png);
-    fmt::print("wrote {}\n", a.png);
-  }
+  if (image) fmt::print("wrote {}\n", a.png);
 }
 
 struct SheetArgs {
@@ -112,9 +117,7 @@ struct SheetArgs {
 
 void sheet(const SheetArgs& a) {
   const ProceduralModel& m = model(a.model);
-  require_extension(a.out, {".png"});
-  if (a.count < 1 || a.count > 1000) throw Error(fmt::format("--random {} is outside [1, 1000]", a.count));
-  if (a.size < 32 || a.size > 1024) throw Error(fmt::format("--size {} is outside [32, 1024]", a.size));
+  check_outputs({}, {{"--out", a.out, OutputKind::kFile, {".png"}}});
   std::vector<std::pair<std::string, Params>> shapes;
   if (a.presets) {
     for (const Preset& p : m.presets()) shapes.emplace_back(p.name, m.preset(p.name));
@@ -155,23 +158,26 @@ void add_model_commands(CLI::App& app) {
   auto* preset = gen->add_option("--preset", g->preset, "Named preset");
   auto* file = gen->add_option("--params", g->params_file, "Params JSON file")->check(CLI::ExistingFile);
   auto* random = gen->add_option_function<uint64_t>(
-      "--random", [g](uint64_t s) { g->random = true, g->seed = s; },
-      "Uniformly random parameters from SEED");
+                        "--random", [g](uint64_t s) { g->random = true, g->seed = s; },
+                        "Uniformly random parameters from SEED")
+                     ->check(seed());
   preset->excludes(file)->excludes(random);
   file->excludes(random);
   gen->add_option("--out", g->out, "Output mesh (.obj, .ply, .glb) or parameters (.json)");
   gen->add_option("--png", g->png, "Also render a shaded PNG");
-  gen->add_option("--size", g->size, "PNG size in pixels")->capture_default_str();
+  gen->add_option("--size", g->size, "PNG size in pixels")->capture_default_str()->check(whole(16, 4096));
 
   auto s = std::make_shared<SheetArgs>();
   CLI::App* sh = add_command(app, "sheet", "Render a labelled grid of random shapes (or the presets)",
                              [=] { sheet(*s); });
   sh->add_option("model", s->model, "Model name")->required();
-  sh->add_option("--random", s->count, "Number of random shapes")->capture_default_str();
-  sh->add_option("--seed", s->seed, "First seed")->capture_default_str();
+  sh->add_option("--random", s->count, "Number of random shapes")
+      ->capture_default_str()
+      ->check(whole(1, 1000));
+  sh->add_option("--seed", s->seed, "First seed")->capture_default_str()->check(seed());
   sh->add_flag("--presets", s->presets, "Show the model's presets instead of random shapes");
-  sh->add_option("--size", s->size, "Tile size in pixels")->capture_default_str();
-  sh->add_option("--columns", s->columns, "Columns (default: about sqrt(1.5 N))");
+  sh->add_option("--size", s->size, "Tile size in pixels")->capture_default_str()->check(whole(32, 1024));
+  sh->add_option("--columns", s->columns, "Columns (default: about sqrt(1.5 N))")->check(whole(1, 1000));
   sh->add_option("--out", s->out, "Output PNG")->required();
 }
 

@@ -35,6 +35,7 @@ void add_qmc(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* sub = add_command(
       app, "qmc", "Quartets MaxCut: Newick tree from a quartet file ('a b c d [w]' = ab|cd)", [args] {
+        check_outputs({{"--quartets", args->quartets}}, {{"--out", args->out}});
         const LabeledQuartets input = parse_quartets(read_file(args->quartets), args->quartets);
         const UnrootedTree tree = quartets_maxcut(input.labels.size(), input.quartets);
         write_file_atomically(args->out, to_newick(root_at_center(tree, input.labels)) + "\n");
@@ -58,6 +59,7 @@ void add_sample(CLI::App& app) {
   CLI::App* sub =
       add_command(app, "sample", "C-tree sampling of a model's shape space into a dataset folder", [args] {
         const ProceduralModel& model = procspace::model(args->model);
+        check_outputs({}, {{"--out", args->out, OutputKind::kFolder}});
         FeatureOptions feature_options;
         std::unique_ptr<FeatureExtractor> extractor = make_feature_extractor(args->model, feature_options);
         SamplerOptions options;
@@ -118,17 +120,21 @@ void add_sample(CLI::App& app) {
             result.uniform_spread.energy, result.uniform_spread.nn_cv);
       });
   sub->add_option("model", args->model, "model name (containers, trees)")->required();
-  sub->add_option("--target", args->target, "samples in the dataset (N)")->required();
+  sub->add_option("--target", args->target, "samples in the dataset (N)")
+      ->required()
+      ->check(whole(4, kMaxSamples));
   sub->add_option("--out", args->out, "dataset folder")->required();
-  sub->add_option("--seed", args->seed, "master seed");
-  sub->add_option("--w", args->w, "eq. 2 weight, 0 < w < 1");
-  sub->add_option("--max-iter", args->max_iter, "iteration cap");
-  sub->add_option("--batch", args->batch, "new samples per iteration (default target / 2)");
-  sub->add_option("--threads", args->threads, "feature extraction threads");
+  sub->add_option("--seed", args->seed, "master seed")->check(seed());
+  sub->add_option("--w", args->w, "eq. 2 weight, 0 < w < 1")->check(finite(0.0, 0.999, true));
+  sub->add_option("--max-iter", args->max_iter, "iteration cap")->check(whole(1, 1000));
+  sub->add_option("--batch", args->batch, "new samples per iteration (default target / 2)")
+      ->check(whole(1, kMaxSamples));
+  sub->add_option("--threads", args->threads, "feature extraction threads")->check(whole(1, kMaxThreads));
   sub->add_option("--rule", args->rule, "subsampling: energy (eq. 4 thinning) or probability (eq. 1 draws)")
       ->check(CLI::IsMember({"energy", "probability"}));
   sub->add_option("--probability-power", args->probability_power,
-                  "energy rule: exponent of m P_i (eq. 1) beside e_i (eq. 4); 0 = energy alone");
+                  "energy rule: exponent of m P_i (eq. 1) beside e_i (eq. 4); 0 = energy alone")
+      ->check(finite(0.0, 100.0));
 }
 
 void add_ctree_plot(CLI::App& app) {
@@ -140,6 +146,7 @@ void add_ctree_plot(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* sub =
       add_command(app, "ctree-plot", "draw a dataset's C-tree radially, selected samples in red", [args] {
+        check_outputs({{"dataset", args->dataset}}, {{"--out", args->out, OutputKind::kFile, {".png"}}});
         const Dataset dataset = load_dataset(args->dataset);
         const CTree tree = parse_newick(dataset.ctree_newick);
         std::vector<bool> selected(tree.n_leaves, false);
@@ -168,8 +175,9 @@ void add_ctree_plot(CLI::App& app) {
       });
   sub->add_option("dataset", args->dataset, "dataset folder")->required();
   sub->add_option("--out", args->out, "PNG file")->required();
-  sub->add_option("--size", args->size, "image side in pixels");
-  sub->add_option("--thumbnails", args->thumbnails, "rendered shapes around the tree (0: none)");
+  sub->add_option("--size", args->size, "image side in pixels")->check(whole(64, 8192));
+  sub->add_option("--thumbnails", args->thumbnails, "rendered shapes around the tree (0: none)")
+      ->check(whole(0, 1000));
 }
 
 }  // namespace

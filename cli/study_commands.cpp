@@ -1,7 +1,9 @@
 // study validate / simulate / report / export: thin wrappers over procspace::study (docs/STUDY.md).
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "commands.hpp"
 #include "procspace/models/error.hpp"
@@ -9,9 +11,16 @@
 #include "procspace/study/simulate.hpp"
 #include "procspace/study/study.hpp"
 #include "procspace/study/study_db.hpp"
+#include "procspace/train/bundle.hpp"
 
 namespace procspace::cli {
 namespace {
+
+// A database this command created and could not finish, with SQLite's side files.
+void remove_database(const std::string& path) {
+  std::error_code ignored;
+  for (const char* suffix : {"", "-journal", "-wal", "-shm"}) std::filesystem::remove(path + suffix, ignored);
+}
 
 void add_validate(CLI::App& study) {
   auto path = std::make_shared<std::string>();
@@ -37,6 +46,7 @@ void add_default(CLI::App& study) {
   auto model = std::make_shared<std::string>("containers");
   auto out = std::make_shared<std::string>();
   CLI::App* sub = add_command(study, "default", "Write the built-in design / replicate study to a file", [=] {
+    check_outputs({}, {{"--out", *out, OutputKind::kFile, {".json"}}});
     study::write_study(study::default_study(*model), *out);
     fmt::print("wrote {}\n", *out);
   });
@@ -55,20 +65,29 @@ void add_simulate(CLI::App& study) {
       study, "simulate",
       "Run simulated participants (labelled simulated, never user results) into a study DB", [a] {
         const std::string bundle = study::resolve_bundle(a->model);
-        study::StudyDb db(a->out);
-        study::Study s;
-        if (!a->study_file.empty())
-          s = study::read_study(a->study_file);
-        else if (db.has_study())
-          s = db.study();
-        else
-          s = study::default_study(study::bundle_model(bundle));
-        study::SimulationOptions options;
-        options.seed = a->seed;
-        options.progress = [](size_t i, size_t n) {
-          fmt::print(stderr, "\rsimulate: participant {}/{}", i, n);
-        };
-        const study::SimulationSummary r = study::simulate_study(db, s, bundle, a->participants, options);
+        // The database is this command's input and output: it is not checked as an input.
+        check_outputs({{"--model", bundle}, {"--study", a->study_file}}, {{"--out", a->out}});
+        // Everything but the database is read first: a damaged bundle or study leaves no new database.
+        train::read_bundle(bundle);
+        std::optional<study::Study> from_file;
+        if (!a->study_file.empty()) from_file = study::read_study(a->study_file);
+        const bool db_existed = std::filesystem::exists(a->out);
+        study::SimulationSummary r;
+        try {
+          study::StudyDb db(a->out);
+          const study::Study s = from_file        ? *from_file
+                                 : db.has_study() ? db.study()
+                                                  : study::default_study(study::bundle_model(bundle));
+          study::SimulationOptions options;
+          options.seed = a->seed;
+          options.progress = [](size_t i, size_t n) {
+            fmt::print(stderr, "\rsimulate: participant {}/{}", i, n);
+          };
+          r = study::simulate_study(db, s, bundle, a->participants, options);
+        } catch (...) {
+          if (!db_existed) remove_database(a->out);
+          throw;
+        }
         fmt::print(stderr, "\n");
         fmt::print(
             "{}: {} simulated participants added, {} resumed; {} events written ({} were already there)\n",
@@ -76,10 +95,13 @@ void add_simulate(CLI::App& study) {
       });
   sub->add_option("--model", a->model, "bundle folder, or a model name for data/bundles/<name>")->required();
   sub->add_option("--participants", a->participants, "simulated participants the DB should hold")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(whole(1, 100000));
   sub->add_option("--out", a->out, "study database (SQLite); an interrupted run resumes")->required();
   sub->add_option("--study", a->study_file, "study file (default: the DB's study, else the built-in one)");
-  sub->add_option("--seed", a->seed, "seed of new simulated participants")->capture_default_str();
+  sub->add_option("--seed", a->seed, "seed of new simulated participants")
+      ->capture_default_str()
+      ->check(seed());
 }
 
 void add_report(CLI::App& study) {
@@ -88,6 +110,7 @@ void add_report(CLI::App& study) {
   auto no_features = std::make_shared<bool>(false);
   CLI::App* sub =
       add_command(study, "report", "Table 2-style summary, CSV tables and PNG charts of a study DB", [=] {
+        check_outputs({{"db", *db_path}}, {{"--out", *out, OutputKind::kFolderInto}});
         const study::StudyDb db(*db_path);
         study::ReportOptions options;
         options.features = !*no_features;
@@ -106,6 +129,7 @@ void add_export(CLI::App& study) {
   auto db_path = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   CLI::App* sub = add_command(study, "export", "One CSV row per logged event, for R / Python", [=] {
+    check_outputs({{"db", *db_path}}, {{"--out", *out, OutputKind::kFile, {".csv"}}});
     const study::StudyDb db(*db_path);
     const size_t rows = study::export_events_csv(db, *out);
     fmt::print("{}: {} events -> {}\n", *db_path, rows, *out);

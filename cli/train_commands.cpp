@@ -167,11 +167,19 @@ Bundle train_and_write(const TrainingData& data, const TrainArgs& a, const std::
 
 void run_train(const TrainArgs& a) {
   const CancelScope cancel;
+  options_from(a).validate();
+  check_outputs({{"dataset", a.dataset}},
+                {{"--out", a.out, OutputKind::kFolder},
+                 {"--out", sibling(a.out, ".loss.png"), OutputKind::kFile, {".png"}},
+                 {"--out", sibling(a.out, ".c_search.png"), OutputKind::kFile, {".png"}}});
   train_and_write(read_training_data(a.dataset), a, a.out, sibling(a.out, ".loss.png"),
                   sibling(a.out, ".c_search.png"));
 }
 
 void run_decode(const std::string& bundle_dir, const std::string& latent_text, const std::string& out) {
+  check_outputs(
+      {{"bundle", bundle_dir}},
+      {{"--out", out, OutputKind::kFile, {".obj", ".ply", ".glb", ".json"}}, material_output("--out", out)});
   const Bundle b = read_bundle(bundle_dir);
   const std::vector<float> z = parse_floats(latent_text, "--latent");
   const Eigen::VectorXf unit =
@@ -231,6 +239,8 @@ void run_cv(const TrainArgs& a, int folds, const std::string& json_path) {
   TrainOptions o = options_from(a);
   o.validation_fraction = 0.0;
   o.c = a.c == "auto" ? 3.1 : parse_floats(a.c, "--c").at(0);
+  o.validate();
+  check_outputs({{"dataset", a.dataset}}, {{"--json", json_path, OutputKind::kFile, {".json"}}});
   cv_and_write(read_training_data(a.dataset), o, folds, json_path);
 }
 
@@ -289,6 +299,9 @@ nlohmann::json eval_and_write(const Bundle& ours, const Bundle& base, const Eval
 
 void run_eval(const EvalArgs& a) {
   const CancelScope cancel;
+  check_outputs(
+      {{"bundle", a.bundle}, {"--baseline", a.baseline}},
+      {{"--json", a.json, OutputKind::kFile, {".json"}}, {"--plot", a.plot, OutputKind::kFile, {".png"}}});
   eval_and_write(read_bundle(a.bundle), read_bundle(a.baseline), a);
 }
 
@@ -355,6 +368,8 @@ void grid_and_write(const Bundle& ours, const Bundle* base, const GridArgs& a) {
 
 void run_grid(const GridArgs& a) {
   const CancelScope cancel;
+  check_outputs({{"bundle", a.bundle}, {"--baseline", a.baseline}},
+                {{"--out", a.out, OutputKind::kFile, {".png"}}});
   const Bundle ours = read_bundle(a.bundle);
   if (a.baseline.empty()) return grid_and_write(ours, nullptr, a);
   const Bundle base = read_bundle(a.baseline);
@@ -429,8 +444,9 @@ Dataset sample_dataset(const ProceduralModel& m, const PipelineArgs& a) {
 void run_pipeline(const PipelineArgs& a) {
   const CancelScope cancel;
   const ProceduralModel& m = model(a.model);
-  if (a.target < 8) throw Error(fmt::format("--target {} is below 8 samples", a.target));
-  if (a.folds < 2) throw Error(fmt::format("--folds {} is below 2", a.folds));
+  if (a.folds > static_cast<int>(a.target))
+    throw Error(fmt::format("--folds {} is above --target {}", a.folds, a.target));
+  check_outputs({}, {{"--out", a.out, OutputKind::kFolderInto}});
   namespace fs = std::filesystem;
   const fs::path dir(a.out);
   fs::create_directories(dir);
@@ -651,24 +667,31 @@ void run_pipeline(const PipelineArgs& a) {
 void add_train_commands(CLI::App& app) {
   auto train_args = std::make_shared<TrainArgs>();
   auto add_training_options = [&](CLI::App* sub) {
-    sub->add_option("--c", train_args->c, "eq. 5 feature weight: auto (greedy search) or a value");
-    sub->add_option("--denoise", train_args->denoise, "masking noise on: features|params|both|none");
-    sub->add_option("--inputs", train_args->inputs, "params+features or params (the baseline)");
-    sub->add_option("--epochs", train_args->epochs,
-                    "fine-tuning epochs (layer-wise stages: half unless set)");
-    sub->add_option("--pretrain-epochs", train_args->pretrain_epochs, "epochs of each layer-wise stage");
-    sub->add_option("--code", train_args->code, "bottleneck size (2 or 3)");
-    sub->add_option("--batch", train_args->batch, "minibatch size");
-    sub->add_option("--threads", train_args->threads, "LibTorch / OpenBLAS threads");
-    sub->add_option("--seed", train_args->seed, "random seed (reproducible runs)");
+    sub->add_option("--c", train_args->c, "eq. 5 feature weight: auto (greedy search) or a value")
+        ->check(word_or_finite("auto", 0.0, 1e6));
+    sub->add_option("--denoise", train_args->denoise, "masking noise on: features|params|both|none")
+        ->check(CLI::IsMember({"features", "params", "both", "none"}));
+    sub->add_option("--inputs", train_args->inputs, "params+features or params (the baseline)")
+        ->check(CLI::IsMember({"params+features", "params"}));
+    sub->add_option("--epochs", train_args->epochs, "fine-tuning epochs (layer-wise stages: half unless set)")
+        ->check(whole(1, kMaxEpochs));
+    sub->add_option("--pretrain-epochs", train_args->pretrain_epochs, "epochs of each layer-wise stage")
+        ->check(whole(0, kMaxEpochs));
+    sub->add_option("--code", train_args->code, "bottleneck size (2 or 3)")->check(whole(2, 3));
+    sub->add_option("--batch", train_args->batch, "minibatch size")->check(whole(1, 100000));
+    sub->add_option("--threads", train_args->threads, "LibTorch / OpenBLAS threads")
+        ->check(whole(1, kMaxThreads));
+    sub->add_option("--seed", train_args->seed, "random seed (reproducible runs)")->check(seed());
     sub->add_option("--noise", train_args->noise,
-                    "masking noise: fraction of the noisy block set to its mean");
+                    "masking noise: fraction of the noisy block set to its mean")
+        ->check(finite(0.0, 0.99));
   };
   CLI::App* train = add_command(app, "train", "train the autoencoder on a dataset and write a bundle",
                                 [train_args] { run_train(*train_args); });
   train->add_option("dataset", train_args->dataset, "dataset folder")->required();
   train->add_option("--out", train_args->out, "bundle folder to write")->required();
-  train->add_option("--search-epochs", train_args->search_epochs, "fine-tuning epochs per c candidate");
+  train->add_option("--search-epochs", train_args->search_epochs, "fine-tuning epochs per c candidate")
+      ->check(whole(1, kMaxEpochs));
   add_training_options(train);
 
   auto decode_args = std::make_shared<std::array<std::string, 3>>();
@@ -676,7 +699,9 @@ void add_train_commands(CLI::App& app) {
       add_command(app, "decode", "decode a latent point to a mesh (.obj/.ply/.glb) or params .json",
                   [decode_args] { run_decode((*decode_args)[0], (*decode_args)[1], (*decode_args)[2]); });
   decode->add_option("bundle", (*decode_args)[0], "bundle folder")->required();
-  decode->add_option("--latent", (*decode_args)[1], "latent point x,y,z")->required();
+  decode->add_option("--latent", (*decode_args)[1], "latent point x,y,z")
+      ->required()
+      ->check(finite_list(-1e6, 1e6, 1, 16));
   decode->add_option("--out", (*decode_args)[2], "output FILE.{obj,ply,glb,json}")->required();
 
   auto encode_args = std::make_shared<std::array<std::string, 2>>();
@@ -690,7 +715,7 @@ void add_train_commands(CLI::App& app) {
   CLI::App* cv = add_command(app, "cv", "k-fold cross-validation of the four denoising modes (Table 1)",
                              [train_args, cv_folds, cv_json] { run_cv(*train_args, *cv_folds, *cv_json); });
   cv->add_option("dataset", train_args->dataset, "dataset folder")->required();
-  cv->add_option("--folds", *cv_folds, "folds");
+  cv->add_option("--folds", *cv_folds, "folds")->check(whole(2, 1000));
   cv->add_option("--json", *cv_json, "output JSON")->required();
   add_training_options(cv);
 
@@ -700,10 +725,12 @@ void add_train_commands(CLI::App& app) {
                   [eval_args] { run_eval(*eval_args); });
   eval->add_option("bundle", eval_args->bundle, "bundle folder (params+features)")->required();
   eval->add_option("--baseline", eval_args->baseline, "baseline bundle folder (params only)")->required();
-  eval->add_option("--densities", eval_args->densities, "grid points per latent axis, e.g. 3,4,5");
+  eval->add_option("--densities", eval_args->densities, "grid points per latent axis, e.g. 3,4,5")
+      ->check(whole_list(2, kMaxDensity, 1, 16));
   eval->add_option("--json", eval_args->json, "output JSON");
   eval->add_option("--plot", eval_args->plot, "output PNG of D_N against density");
-  eval->add_option("--threads", eval_args->threads, "feature extraction workers");
+  eval->add_option("--threads", eval_args->threads, "feature extraction workers")
+      ->check(whole(1, kMaxThreads));
 
   auto grid_args = std::make_shared<GridArgs>();
   CLI::App* grid = add_command(app, "grid",
@@ -714,10 +741,14 @@ void add_train_commands(CLI::App& app) {
   grid->add_option("--out", grid_args->out, "output PNG")->required();
   grid->add_option("--baseline", grid_args->baseline, "baseline bundle shown beside (params only)");
   grid->add_option("--direction", grid_args->direction,
-                   "latent line direction a,b,c through the box centre (default: a slice)");
-  grid->add_option("--axes", grid_args->axes, "the slice's two latent axes")->delimiter(',');
-  grid->add_option("--count", grid_args->count, "shapes on the line (8) or per slice axis (5)");
-  grid->add_option("--size", grid_args->size, "tile size in pixels");
+                   "latent line direction a,b,c through the box centre (default: a slice)")
+      ->check(finite_list(-1e6, 1e6, 2, 3));
+  grid->add_option("--axes", grid_args->axes, "the slice's two latent axes")
+      ->delimiter(',')
+      ->check(whole(0, 2));
+  grid->add_option("--count", grid_args->count, "shapes on the line (8) or per slice axis (5)")
+      ->check(whole(2, 24));
+  grid->add_option("--size", grid_args->size, "tile size in pixels")->check(whole(32, 512));
 
   auto pipe = std::make_shared<PipelineArgs>();
   CLI::App* pipeline = add_command(
@@ -725,20 +756,37 @@ void add_train_commands(CLI::App& app) {
       [pipe] { run_pipeline(*pipe); });
   pipeline->add_option("model", pipe->model, "model name (containers, trees)")->required();
   pipeline->add_option("--out", pipe->out, "output folder")->required();
-  pipeline->add_option("--target", pipe->target, "samples in the dataset")->capture_default_str();
-  pipeline->add_option("--max-iter", pipe->max_iter, "sampler iteration cap")->capture_default_str();
-  pipeline->add_option("--seed", pipe->seed, "master seed")->capture_default_str();
-  pipeline->add_option("--threads", pipe->threads, "feature extraction workers")->capture_default_str();
+  pipeline->add_option("--target", pipe->target, "samples in the dataset")
+      ->capture_default_str()
+      ->check(whole(8, kMaxSamples));
+  pipeline->add_option("--max-iter", pipe->max_iter, "sampler iteration cap")
+      ->capture_default_str()
+      ->check(whole(1, 1000));
+  pipeline->add_option("--seed", pipe->seed, "master seed")->capture_default_str()->check(seed());
+  pipeline->add_option("--threads", pipe->threads, "feature extraction workers")
+      ->capture_default_str()
+      ->check(whole(1, kMaxThreads));
   pipeline->add_option("--epochs", pipe->epochs, "fine-tuning epochs (layer-wise: half)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(whole(1, kMaxEpochs));
   pipeline->add_option("--search-epochs", pipe->search_epochs, "fine-tuning epochs per c candidate")
-      ->capture_default_str();
-  pipeline->add_option("--folds", pipe->folds, "cross-validation folds")->capture_default_str();
-  pipeline->add_option("--cv-epochs", pipe->cv_epochs, "fine-tuning epochs per fold")->capture_default_str();
-  pipeline->add_option("--densities", pipe->densities, "eq. 7 grid densities")->capture_default_str();
+      ->capture_default_str()
+      ->check(whole(1, kMaxEpochs));
+  pipeline->add_option("--folds", pipe->folds, "cross-validation folds")
+      ->capture_default_str()
+      ->check(whole(2, 1000));
+  pipeline->add_option("--cv-epochs", pipe->cv_epochs, "fine-tuning epochs per fold")
+      ->capture_default_str()
+      ->check(whole(1, kMaxEpochs));
+  pipeline->add_option("--densities", pipe->densities, "eq. 7 grid densities")
+      ->capture_default_str()
+      ->check(whole_list(2, kMaxDensity, 1, 16));
   pipeline->add_option("--grid-count", pipe->grid_count, "shapes per slice axis (twice as many on the line)")
-      ->capture_default_str();
-  pipeline->add_option("--tile", pipe->tile, "grid tile size in pixels")->capture_default_str();
+      ->capture_default_str()
+      ->check(whole(2, 12));
+  pipeline->add_option("--tile", pipe->tile, "grid tile size in pixels")
+      ->capture_default_str()
+      ->check(whole(32, 512));
 }
 
 }  // namespace procspace::cli

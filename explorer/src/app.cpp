@@ -8,11 +8,14 @@
 #include <QRegularExpression>
 #include <QStandardPaths>
 #include <QTimer>
+#include <algorithm>
 #include <cstdio>
+#include <optional>
 
 #include "procspace/explorer/main_window.hpp"
 #include "procspace/explorer/mesh_view.hpp"
 #include "procspace/explorer/study_window.hpp"
+#include "procspace/models/output_check.hpp"
 
 namespace procspace::explorer {
 namespace {
@@ -38,10 +41,40 @@ void whenIdle(MainWindow* window, int timeoutMs, std::function<void(bool)> done)
   timer->start(50);
 }
 
+// --size WxH, each side in [kMinSide, kMaxSide] (larger windows abort in xcb); nullopt otherwise.
+constexpr int kMinSide = 64, kMaxSide = 8192;
+std::optional<QSize> parseSize(const QString& text) {
+  const QRegularExpressionMatch m = QRegularExpression("^(\\d{1,5})x(\\d{1,5})$").match(text);
+  if (!m.hasMatch()) return std::nullopt;
+  const QSize size(m.captured(1).toInt(), m.captured(2).toInt());
+  if (std::min(size.width(), size.height()) < kMinSide || std::max(size.width(), size.height()) > kMaxSide)
+    return std::nullopt;
+  return size;
+}
+
+int runExplorer(QApplication& app);
+
 }  // namespace
+
+void printError(const QString& text) {
+  QString line = text.simplified();  // line breaks and runs of spaces become one space
+  std::fprintf(stderr, "procspace-explorer: %s\n", qPrintable(line));
+}
 
 int run_explorer(int argc, char** argv) {
   QApplication app(argc, argv);
+  // Startup errors that escape a slot or a constructor end the program with one line, never "terminate".
+  try {
+    return runExplorer(app);
+  } catch (const std::exception& e) {
+    printError(QString::fromStdString(e.what()));
+    return 2;
+  }
+}
+
+namespace {
+
+int runExplorer(QApplication& app) {
   QApplication::setApplicationName("procspace-explorer");
   QApplication::setOrganizationName("ProcSpace");
 
@@ -49,7 +82,7 @@ int run_explorer(int argc, char** argv) {
   parser.setApplicationDescription(
       "Navigate the latent space of a procedural model (Yumer et al. 2015): arrows, thumbnails, "
       "interpolation between saved models, and the conventional sliders.");
-  parser.addHelpOption();
+  const QCommandLineOption help = parser.addHelpOption();
   parser.addPositionalArgument("bundle", "trained bundle folder (default: the shipped Containers bundle)",
                                "[BUNDLE]");
   // Not "--session": QGuiApplication takes -session for X session management.
@@ -72,7 +105,12 @@ int run_explorer(int argc, char** argv) {
                                "FILE");
   QCommandLineOption tab("tab", "open on this interface: navigation, sliders or map", "NAME", "navigation");
   parser.addOptions({landmarks, tab});
-  parser.process(app);
+  // parse(), not process(): its errors are one line and exit code 2, like the procspace CLI's.
+  if (!parser.parse(QApplication::arguments())) {
+    printError(parser.errorText() + " (see --help)");
+    return 2;
+  }
+  if (parser.isSet(help)) parser.showHelp(0);
   if (parser.isSet(studyFile))
     return run_study({parser.value(studyFile), parser.value(participant), parser.value(studyDb)});
 
@@ -81,27 +119,37 @@ int run_explorer(int argc, char** argv) {
     options.logPath = parser.isSet(log) ? parser.value(log)
                                         : QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) +
                                               "/interactions.sqlite";
-  const QRegularExpressionMatch m = QRegularExpression("^(\\d+)x(\\d+)$").match(parser.value(size));
-  if (!m.hasMatch()) {
-    std::fprintf(stderr, "procspace-explorer: --size must be WxH, e.g. 1600x1000, got '%s'\n",
-                 qPrintable(parser.value(size)));
+  const std::optional<QSize> windowSize = parseSize(parser.value(size));
+  if (!windowSize) {
+    printError(QString("--size must be WxH with each side in [%1, %2], e.g. 1600x1000, got '%3'")
+                   .arg(kMinSide)
+                   .arg(kMaxSide)
+                   .arg(parser.value(size)));
     return 2;
   }
-  const QSize windowSize(m.captured(1).toInt(), m.captured(2).toInt());
   options.landmarksPath = parser.value(landmarks);
   const QString tabName = parser.value(tab);
   if (tabName != "navigation" && tabName != "sliders" && tabName != "map") {
-    std::fprintf(stderr, "procspace-explorer: --tab must be navigation, sliders or map, got '%s'\n",
-                 qPrintable(tabName));
+    printError(QString("--tab must be navigation, sliders or map, got '%1'").arg(tabName));
     return 2;
   }
   const bool batch = parser.isSet(screenshot) || parser.isSet(bench);
-
-  MainWindow window(options);
-  window.resize(windowSize);
-  window.show();
   const QStringList positional = parser.positionalArguments();
   const QString bundle = positional.isEmpty() ? QString(PROCSPACE_DEFAULT_BUNDLE) : positional.first();
+  if (parser.isSet(screenshot)) {
+    // Before any window: the screenshot must not replace an input (docs/RELIABILITY.md).
+    const auto use = [](const char* option, const QString& path) {
+      return PathUse{option, path.toStdString()};
+    };
+    check_outputs({use("bundle", parser.isSet(session) ? QString() : bundle),
+                   use("--session-file", parser.value(session)), use("--log", options.logPath),
+                   use("--landmarks", parser.value(landmarks))},
+                  {{"--screenshot", parser.value(screenshot).toStdString(), OutputKind::kFile, {".png"}}});
+  }
+
+  MainWindow window(options);
+  window.resize(*windowSize);
+  window.show();
   QString error;
   if (parser.isSet(session))
     error = window.openSession(parser.value(session), batch);
@@ -126,9 +174,9 @@ int run_explorer(int argc, char** argv) {
       if (!idle) {
         const QString gl = window.glProblem();
         if (gl.isEmpty())
-          std::fprintf(stderr, "procspace-explorer: the window did not finish rendering within 120 s\n");
+          printError("the window did not finish rendering within 120 s");
         else
-          std::fprintf(stderr, "procspace-explorer: cannot take the screenshot: %s\n", qPrintable(gl));
+          printError("cannot take the screenshot: " + gl);
         app.exit(gl.isEmpty() ? 3 : 4);
         return;
       }
@@ -138,7 +186,7 @@ int run_explorer(int argc, char** argv) {
       if (!pixmap.save(tmp, "PNG") || (QFile::exists(path) && !QFile::remove(path)) ||
           !QFile::rename(tmp, path)) {
         QFile::remove(tmp);
-        std::fprintf(stderr, "procspace-explorer: cannot write the screenshot %s\n", qPrintable(path));
+        printError("cannot write the screenshot " + path);
         app.exit(2);
         return;
       }
@@ -149,5 +197,7 @@ int run_explorer(int argc, char** argv) {
   }
   return app.exec();
 }
+
+}  // namespace
 
 }  // namespace procspace::explorer

@@ -31,6 +31,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "procspace/explorer/app.hpp"
 #include "procspace/explorer/map_pane.hpp"
 #include "procspace/explorer/mesh_exporter.hpp"
 #include "procspace/explorer/sliders_pane.hpp"
@@ -83,7 +84,7 @@ MainWindow::MainWindow(WindowOptions options, QWidget* parent)
       log_ =
           std::make_unique<InteractionLog>(options_.logPath.toStdString(), InteractionLog::new_session_id());
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "procspace-explorer: interaction log disabled: %s\n", e.what());
+      printError(QString("interaction log disabled: %1").arg(QString::fromStdString(e.what())));
     }
   }
   buildUi();
@@ -359,7 +360,7 @@ void MainWindow::guarded(const std::function<void()>& action) {
 }
 
 void MainWindow::showError(const QString& title, const QString& message) {
-  std::fprintf(stderr, "procspace-explorer: %s\n", qPrintable(message));
+  printError(message);
   auto* box = new QMessageBox(QMessageBox::Warning, title, message, QMessageBox::Ok, this);
   box->setAttribute(Qt::WA_DeleteOnClose);
   box->open();  // window-modal, does not block the event loop
@@ -418,7 +419,7 @@ QString MainWindow::openBundle(const QString& dir, bool quiet) {
     const QString message =
         QString("Cannot open the bundle %1:\n%2").arg(dir, QString::fromStdString(e.what()));
     if (quiet)
-      std::fprintf(stderr, "procspace-explorer: %s\n", qPrintable(message));
+      printError(message);
     else
       showError("Cannot open bundle", message);
     if (!controller_) view_->setMessage(message + "\n\nOpen another bundle with File > Open bundle...");
@@ -445,7 +446,7 @@ QString MainWindow::openSession(const QString& path, bool quiet) {
     const QString message =
         QString("Cannot open the session %1:\n%2").arg(path, QString::fromStdString(e.what()));
     if (quiet)
-      std::fprintf(stderr, "procspace-explorer: %s\n", qPrintable(message));
+      printError(message);
     else
       showError("Cannot open session", message);
     return message;

@@ -5,6 +5,7 @@
 #include <QDialog>
 #include <QDialogButtonBox>
 #include <QDockWidget>
+#include <QFile>
 #include <QFileInfo>
 #include <QGridLayout>
 #include <QLabel>
@@ -17,12 +18,15 @@
 #include <QVBoxLayout>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
+#include "procspace/explorer/app.hpp"
 #include "procspace/explorer/main_window.hpp"
 #include "procspace/explorer/model_space.hpp"
 #include "procspace/explorer/render_worker.hpp"
 #include "procspace/explorer/study_flow.hpp"
 #include "procspace/models/error.hpp"
+#include "procspace/models/output_check.hpp"
 
 namespace procspace::explorer {
 namespace {
@@ -244,21 +248,10 @@ bool questionnaire_page(StudyFlow& flow) {
   return true;
 }
 
-}  // namespace
-
-int run_study(const StudyRunOptions& options) {
-  QApplication::setQuitOnLastWindowClosed(false);
+// The participant flow, page by page; a person is at the screen, so errors also show a dialog.
+int run_study_pages(const study::Study& s, StudyFlow& flow, const QString& db_path, const QString& bundle,
+                    const std::shared_ptr<const ModelSpace>& space) {
   try {
-    const study::Study s = study::read_study(options.studyPath.toStdString());
-    const QFileInfo file(options.studyPath);
-    const QString db_path = options.dbPath.isEmpty()
-                                ? file.absolutePath() + "/" + file.completeBaseName() + ".sqlite"
-                                : options.dbPath;
-    const QString bundle =
-        QString::fromStdString(s.bundle.empty() ? study::resolve_bundle(s.model) : s.bundle);
-    const std::shared_ptr<const ModelSpace> space = ModelSpace::open(bundle.toStdString());
-    study::StudyDb db(db_path.toStdString());
-    StudyFlow flow(db, s, options.participant.toStdString());
     std::printf("study %s: participant %s (%s), database %s\n", s.name.c_str(), flow.participant_id().c_str(),
                 flow.resumed() ? "resumed" : "new", qPrintable(db_path));
     std::fflush(stdout);
@@ -292,11 +285,49 @@ int run_study(const StudyRunOptions& options) {
     }
     message_page("Thank you", "The study is complete. Thank you for taking part.", "Close");
     return 0;
-  } catch (const Error& e) {
-    std::fprintf(stderr, "procspace-explorer: %s\n", e.what());
+  } catch (const std::exception& e) {
+    printError(QString::fromStdString(e.what()));
     QMessageBox::critical(nullptr, "Study", QString::fromStdString(e.what()));
     return 2;
   }
+}
+
+}  // namespace
+
+int run_study(const StudyRunOptions& options) {
+  QApplication::setQuitOnLastWindowClosed(false);
+  // Until the first page shows, nobody is at the screen to read a dialog: errors are one line, exit 2.
+  std::optional<study::Study> s;
+  std::shared_ptr<const ModelSpace> space;
+  std::unique_ptr<study::StudyDb> db;
+  std::unique_ptr<StudyFlow> flow;
+  QString db_path, bundle;
+  bool created_db = false;
+  try {
+    s = study::read_study(options.studyPath.toStdString());
+    const QFileInfo file(options.studyPath);
+    db_path = options.dbPath.isEmpty() ? file.absolutePath() + "/" + file.completeBaseName() + ".sqlite"
+                                       : options.dbPath;
+    bundle = QString::fromStdString(s->bundle.empty() ? study::resolve_bundle(s->model) : s->bundle);
+    space = ModelSpace::open(bundle.toStdString());
+    if (space->model().name() != s->model)
+      throw ValidationError(QString("the study %1 is for model '%2', the bundle %3 is for '%4'")
+                                .arg(options.studyPath, QString::fromStdString(s->model), bundle,
+                                     QString::fromStdString(space->model().name()))
+                                .toStdString());
+    check_outputs({{"--study", options.studyPath.toStdString()}, {"bundle", bundle.toStdString()}},
+                  {{"--study-db", db_path.toStdString()}});
+    created_db = !QFileInfo::exists(db_path);
+    db = std::make_unique<study::StudyDb>(db_path.toStdString());
+    flow = std::make_unique<StudyFlow>(*db, *s, options.participant.toStdString());
+  } catch (const std::exception& e) {
+    printError(QString::fromStdString(e.what()));
+    flow.reset();
+    db.reset();
+    if (created_db && !db_path.isEmpty()) QFile::remove(db_path);  // a failed start leaves no new database
+    return 2;
+  }
+  return run_study_pages(*s, *flow, db_path, bundle, space);
 }
 
 }  // namespace procspace::explorer

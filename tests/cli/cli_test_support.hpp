@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -45,6 +46,51 @@ inline std::string slurp(const fs::path& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+struct SplitResult {
+  int code = -1;
+  std::string out, err;  // stdout, stderr
+};
+
+// Runs `BINARY ARGS` through the shell with stdout and stderr apart; code is -1 when it did not exit
+// normally.
+inline SplitResult run_split(const std::string& binary, const std::string& args) {
+  static int counter = 0;
+  const fs::path err_file = fs::temp_directory_path() / ("procspace_stderr_" + std::to_string(::getpid()) +
+                                                         "_" + std::to_string(counter++));
+  SplitResult r;
+  FILE* pipe = ::popen((binary + " " + args + " 2>" + err_file.string()).c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buffer{};
+  size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = slurp(err_file);
+  std::error_code ec;
+  fs::remove(err_file, ec);
+  return r;
+}
+
+inline SplitResult run_procspace_split(const std::string& args) {
+  return run_split(procspace_binary(), args);
+}
+
+// Exactly one line: the promise for every refusal (docs/RELIABILITY.md).
+inline bool is_one_line(const std::string& text) {
+  return !text.empty() && text.back() == '\n' && text.find('\n') == text.size() - 1;
+}
+
+// Every file under `path` (or the file itself) with its bytes, to show that a refused command left an input
+// as it was.
+inline std::map<std::string, std::string> snapshot(const fs::path& path) {
+  std::map<std::string, std::string> files;
+  if (fs::is_regular_file(path)) files[""] = slurp(path);
+  if (fs::is_directory(path))
+    for (const auto& e : fs::recursive_directory_iterator(path))
+      files[fs::relative(e.path(), path).string()] = e.is_regular_file() ? slurp(e.path()) : "<folder>";
+  return files;
 }
 
 // Width and height from a PNG's IHDR chunk (big-endian at bytes 16 and 20); {0, 0} if it is no PNG.

@@ -1,5 +1,6 @@
 // The explorer application: command line parsing and the main loop (explorer/main.cpp only calls this).
 #pragma once
+#include <QString>
 
 namespace procspace::explorer {
 
@@ -8,5 +9,8 @@ namespace procspace::explorer {
 // procspace-explorer --study STUDY.json [--participant ID] [--study-db FILE]  (docs/STUDY.md)
 // Returns the process exit code.
 int run_explorer(int argc, char** argv);
+
+// Prints "procspace-explorer: TEXT" on stderr as one line (line breaks become spaces; docs/RELIABILITY.md).
+void printError(const QString& text);
 
 }  // namespace procspace::explorer

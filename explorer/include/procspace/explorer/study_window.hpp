@@ -12,7 +12,8 @@ struct StudyRunOptions {
 };
 
 // Runs the flow in the running QApplication; returns the exit code (0 finished, 1 left before the end,
-// resumable with --participant; 2 the study, database or bundle is unusable, after a dialog saying why).
+// resumable with --participant; 2 the study, database or bundle is unusable: one line on stderr, and a
+// dialog too once the flow's pages have shown).
 int run_study(const StudyRunOptions& options);
 
 }  // namespace procspace::explorer
