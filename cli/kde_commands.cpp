@@ -223,6 +223,8 @@ void add_map(CLI::App& app) {
         const ProceduralModel& m = model(a->model);
         // The landmark store is read and, seeded with the presets, written: it is no output to refuse.
         check_outputs({{"--landmarks", a->landmarks}}, {{"--out", a->out, OutputKind::kFile, {".png"}}});
+        const std::optional<Eigen::Vector2d> centre_arg =
+            a->centre.empty() ? std::nullopt : std::optional<Eigen::Vector2d>(parse_centre(a->centre));
         if (a->icon_px < 16 || a->icon_px > std::min(a->width, a->height))
           throw ParamError(fmt::format("--icon-px {} is outside [16, min(width, height)]", a->icon_px));
         Eigen::MatrixXd landmarks;
@@ -250,8 +252,7 @@ void add_map(CLI::App& app) {
           lo = lo.cwiseMin(map.landmarks()[i].position);
           hi = hi.cwiseMax(map.landmarks()[i].position);
         }
-        const Eigen::Vector2d centre =
-            a->centre.empty() ? Eigen::Vector2d(0.5 * (lo + hi)) : parse_centre(a->centre);
+        const Eigen::Vector2d centre = centre_arg ? *centre_arg : Eigen::Vector2d(0.5 * (lo + hi));
         const kde::Viewport viewport{static_cast<double>(a->width), static_cast<double>(a->height)};
         const std::vector<kde::MapIcon> icons = map.visible_icons(centre, a->zoom, viewport);
         Image image(a->width, a->height, 3, 255);

@@ -3,6 +3,7 @@
 
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "procspace/models/error.hpp"
@@ -42,7 +43,12 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    fmt::print(stderr, "procspace: {} (see --help)\n", procspace::cli::one_line(e.what()));
+    // "A subcommand is required" hides the misspelt command it could not match: name that instead.
+    const std::vector<std::string> rest = app.remaining(true);
+    const std::string what = dynamic_cast<const CLI::RequiredError*>(&e) && !rest.empty()
+                                 ? fmt::format("unknown command '{}'", rest.front())
+                                 : procspace::cli::one_line(e.what());
+    fmt::print(stderr, "procspace: {} (see --help)\n", what);
     return 2;
   } catch (const procspace::Error& e) {
     fmt::print(stderr, "procspace: {}\n", procspace::cli::one_line(e.what()));

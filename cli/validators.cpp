@@ -58,7 +58,8 @@ CLI::Validator list_of(const std::function<std::string(const std::string&)>& ite
                              min_count == max_count ? fmt::format("{}", min_count)
                                                     : fmt::format("{} to {}", min_count, max_count));
         for (const std::string& item : items)
-          if (const std::string e = item_error(item); !e.empty()) return fmt::format("in '{}': {}", s, e);
+          if (const std::string e = item_error(item); !e.empty())
+            return items.size() == 1 ? e : fmt::format("in '{}': {}", s, e);
         return {};
       },
       description);

@@ -321,7 +321,11 @@ int run_study(const StudyRunOptions& options) {
     db = std::make_unique<study::StudyDb>(db_path.toStdString());
     flow = std::make_unique<StudyFlow>(*db, *s, options.participant.toStdString());
   } catch (const std::exception& e) {
-    printError(QString::fromStdString(e.what()));
+    // procspace::Error names the file and field; other exceptions (a JSON library's) get the study's name.
+    const QString what = QString::fromStdString(e.what());
+    printError(dynamic_cast<const Error*>(&e)
+                   ? what
+                   : QString("cannot start the study %1: %2").arg(options.studyPath, what));
     flow.reset();
     db.reset();
     if (created_db && !db_path.isEmpty()) QFile::remove(db_path);  // a failed start leaves no new database

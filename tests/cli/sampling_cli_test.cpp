@@ -86,7 +86,7 @@ TEST_F(SamplingCli, SampleRejectsBadOptionsNamingThem) {
   EXPECT_NE(target.output.find("target"), std::string::npos) << target.output;
   const RunResult w = run_procspace("sample containers --target 8 --w 1.5 --out " + path("ds"));
   EXPECT_EQ(w.code, 2) << w.output;
-  EXPECT_NE(w.output.find("w = 1.5"), std::string::npos) << w.output;
+  EXPECT_NE(w.output.find("--w: '1.5'"), std::string::npos) << w.output;
   const RunResult model = run_procspace("sample teapots --target 8 --out " + path("ds"));
   EXPECT_NE(model.code, 0);
   EXPECT_NE(model.output.find("teapots"), std::string::npos) << model.output;

@@ -36,10 +36,15 @@ class ExplorerApp : public ::testing::Test {
     bundle_ = testing::write_test_bundle((dir_ / "bundle").string());
   }
 
-  // `timeout` turns a wait for a dialog nobody answers into exit code 124.
+  // `timeout` turns a wait for a dialog nobody answers into exit code 124. XDG_RUNTIME_DIR is set as on a
+  // desktop, else Qt warns about it on stderr.
   void expect_refused(const std::string& args, const std::vector<std::string>& says) {
+    const fs::path runtime = fs::temp_directory_path() / ("procspace_xdg_" + std::to_string(::getpid()));
+    fs::create_directories(runtime);
+    fs::permissions(runtime, fs::perms::owner_all);
     const auto before = snapshot(dir_);
-    const test::SplitResult r = run_split("timeout 60 " + kExe, args + " --no-log");
+    const test::SplitResult r =
+        run_split("XDG_RUNTIME_DIR=" + runtime.string() + " timeout 60 " + kExe, args + " --no-log");
     EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
     EXPECT_TRUE(is_one_line(r.err)) << args << ": stderr is not one line:\n" << r.err;
     for (const std::string& s : says) EXPECT_NE(r.err.find(s), std::string::npos) << args << ": " << r.err;

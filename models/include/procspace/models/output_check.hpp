@@ -2,6 +2,7 @@
 // can be written (docs/RELIABILITY.md). Paths are compared canonically: symlinks, '.' and '..' resolved.
 #pragma once
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace procspace {
@@ -19,8 +20,11 @@ struct PathUse {
 };
 
 struct OutputPath {
+  OutputPath(std::string option_, std::string path_, OutputKind kind_ = OutputKind::kFile,
+             std::vector<std::string> extensions_ = {})
+      : option(std::move(option_)), path(std::move(path_)), kind(kind_), extensions(std::move(extensions_)) {}
   std::string option, path;
-  OutputKind kind = OutputKind::kFile;
+  OutputKind kind;
   std::vector<std::string> extensions;  // kFile: the allowed extensions (".png"); empty: any
 };
 
