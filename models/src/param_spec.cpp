@@ -43,7 +43,9 @@ Params ParamSpec::defaults() const {
 }
 
 std::string ParamSpec::hash() const {
-  uint64_t h = 1469598103934665603ull;  // FNV-1a 64
+  // FNV-1a 64 with a mistyped offset basis (standard: 14695981039346656037); kept: bundles record these
+  // hashes.
+  uint64_t h = 1469598103934665603ull;
   auto mix = [&h](const std::string& s) {
     for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
     h = (h ^ 0xff) * 1099511628211ull;

@@ -6,24 +6,19 @@
 
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
+#include "procspace/models/json_read.hpp"
 
 namespace procspace {
 
-NamedParams parse_params_json(const std::string& text) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw FormatError(fmt::format("params JSON is not valid JSON: {}", e.what()));
-  }
-  if (!j.is_object()) throw FormatError("params JSON: top level must be an object");
+NamedParams parse_params_json(const std::string& text, const std::string& source) {
+  const nlohmann::json j = parse_json(text, source);
+  if (!j.is_object()) throw FormatError(fmt::format("{}: top level must be an object", source));
   if (!j.contains("model") || !j["model"].is_string())
-    throw FormatError("params JSON: 'model' must be a string");
-  if (j.contains("version") &&
-      (!j["version"].is_number_integer() || j["version"].get<int>() != kParamsJsonVersion))
-    throw FormatError(fmt::format("params JSON: 'version' must be {}", kParamsJsonVersion));
+    throw FormatError(fmt::format("{}: 'model' must be a string", source));
+  if (j.contains("version") && json_integer<int64_t>(j["version"], "version", source) != kParamsJsonVersion)
+    throw FormatError(fmt::format("{}: 'version' must be {}", source, kParamsJsonVersion));
   if (!j.contains("params") || !j["params"].is_object())
-    throw FormatError("params JSON: 'params' must be an object");
+    throw FormatError(fmt::format("{}: 'params' must be an object", source));
   NamedParams out;
   out.model = j["model"].get<std::string>();
   const ProceduralModel& m = model(out.model);
@@ -38,7 +33,7 @@ NamedParams parse_params_json(const std::string& text) {
 }
 
 NamedParams read_params_json(const std::string& path) {
-  return parse_params_json(read_file(path));
+  return parse_params_json(read_file(path), path);
 }
 
 std::string params_to_json(const ProceduralModel& model, const Params& raw) {
