@@ -7,9 +7,11 @@
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
+#include "procspace/models/json_read.hpp"
 #include "procspace/models/procedural_model.hpp"
 
 namespace procspace::train {
@@ -23,10 +25,36 @@ bool all_finite(const Eigen::Ref<const Eigen::MatrixXf>& m) {
   return m.array().isFinite().all();
 }
 
-std::string fnv1a64(const std::string& bytes) {
-  uint64_t h = 1469598103934665603ull;
+constexpr uint64_t kFnvOffsetBasis = 14695981039346656037ull;  // FNV-1a 64 (Fowler, Noll, Vo)
+// What bundles written before the fix used (a digit was lost); still accepted on read.
+constexpr uint64_t kOldFnvOffsetBasis = 1469598103934665603ull;
+
+std::string fnv1a64(const std::string& bytes, uint64_t basis = kFnvOffsetBasis) {
+  uint64_t h = basis;
   for (unsigned char ch : bytes) h = (h ^ ch) * 1099511628211ull;
   return fmt::format("{:016x}", h);
+}
+
+// The weights file the manifest names, which must stay inside the bundle folder: a relative path without
+// "..", and no symlink on the way that resolves outside. Throws FormatError.
+std::string weights_path_in(const std::string& dir, const std::string& file, const std::string& where) {
+  namespace fs = std::filesystem;
+  const fs::path relative(file);
+  const auto refuse = [&](const char* why) {
+    throw FormatError(fmt::format("{}: field 'file' = '{}' {}; it must name a file inside the bundle folder",
+                                  where, file, why));
+  };
+  if (file.empty()) refuse("is empty");
+  if (relative.has_root_path()) refuse("is an absolute path");
+  for (const fs::path& part : relative)
+    if (part == "..") refuse("leaves the folder with '..'");
+  std::error_code error;
+  const fs::path root = fs::weakly_canonical(fs::path(dir), error);
+  const fs::path target = error ? fs::path() : fs::weakly_canonical(fs::path(dir) / relative, error);
+  if (error) throw IoError(fmt::format("{}: cannot resolve '{}' ({})", where, file, error.message()));
+  const auto [r, t] = std::mismatch(root.begin(), root.end(), target.begin(), target.end());
+  if (r != root.end() || t == target.end()) refuse("resolves outside the bundle folder (a symlink)");
+  return (fs::path(dir) / relative).string();
 }
 
 // Names and expected shapes (rows, cols; cols 0 for a bias vector) of every stored tensor, in file order.
@@ -64,6 +92,8 @@ template <typename T>
 T field(const json& j, const std::string& key, const std::string& where) {
   if (!j.is_object() || !j.contains(key))
     throw FormatError(fmt::format("{}: missing field '{}'", where, key));
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>)
+    return json_integer<T>(j.at(key), key, where);
   try {
     return j.at(key).get<T>();
   } catch (const json::exception& e) {
@@ -209,6 +239,11 @@ void Architecture::validate() const {
     throw ValidationError(fmt::format("architecture: code size {} must be 2 or 3", code));
   if (h1 < 1 || h2 < 1)
     throw ValidationError(fmt::format("architecture: hidden sizes h1 {} h2 {} must be >= 1", h1, h2));
+  constexpr int kMaxLayer = 1 << 20;  // far above any real model; keeps sizes and products from overflowing
+  for (const auto& [name, size] : {std::pair{"param_dim", param_dim}, std::pair{"feature_dim", feature_dim},
+                                   std::pair{"h1", h1}, std::pair{"h2", h2}})
+    if (size > kMaxLayer)
+      throw ValidationError(fmt::format("architecture: {} {} is above {}", name, size, kMaxLayer));
 }
 
 void Bundle::validate() const {
@@ -328,15 +363,12 @@ void write_bundle(const Bundle& bundle, const std::string& dir) {
 Bundle read_bundle(const std::string& dir) {
   const std::string manifest_path = dir + "/manifest.json";
   if (!std::filesystem::is_directory(dir)) throw IoError(fmt::format("bundle '{}' is not a directory", dir));
-  json m;
-  try {
-    m = json::parse(read_file(manifest_path));
-  } catch (const json::exception& e) {
-    throw FormatError(fmt::format("{} is not valid JSON ({})", manifest_path, e.what()));
-  }
+  const json m = parse_json(read_file(manifest_path), manifest_path);
   const std::string& w = manifest_path;
-  if (field<std::string>(m, "format", w) != kFormatName)
-    throw FormatError(fmt::format("{}: format is not '{}'", w, kFormatName));
+  if (const auto format = field<std::string>(m, "format", w); format != kFormatName)
+    throw FormatError(
+        fmt::format("{}: field 'format' is '{}', not '{}'{}", w, format, kFormatName,
+                    format == "procspace-dataset" ? " (this is a dataset, not a trained bundle)" : ""));
   const int version = field<int>(m, "version", w);
   if (version != 1 && version != kBundleVersion)
     throw FormatError(
@@ -383,14 +415,15 @@ Bundle read_bundle(const std::string& dir) {
   if (field<std::string>(weights, "dtype", ww) != "float32-le" ||
       field<std::string>(weights, "layout", ww) != "row-major")
     throw FormatError(fmt::format("{}: only dtype float32-le, layout row-major are supported", ww));
-  const std::string weights_path = dir + "/" + field<std::string>(weights, "file", ww);
+  const std::string weights_path = weights_path_in(dir, field<std::string>(weights, "file", ww), ww);
   const std::string bytes = read_file(weights_path);
   const auto expected_bytes = field<size_t>(weights, "bytes", ww);
   if (bytes.size() != expected_bytes)
     throw FormatError(fmt::format("{} is {} bytes but the manifest says {} ({})", weights_path, bytes.size(),
                                   expected_bytes,
                                   bytes.size() < expected_bytes ? "truncated" : "extra bytes"));
-  if (fnv1a64(bytes) != field<std::string>(weights, "fnv1a64", ww))
+  const auto checksum = field<std::string>(weights, "fnv1a64", ww);
+  if (fnv1a64(bytes) != checksum && fnv1a64(bytes, kOldFnvOffsetBasis) != checksum)
     throw FormatError(fmt::format("{}: checksum does not match the manifest (damaged file)", weights_path));
 
   const auto slots = tensor_slots(b.architecture);
@@ -399,13 +432,19 @@ Bundle read_bundle(const std::string& dir) {
     throw FormatError(fmt::format("{}: {} tensors listed, expected {}", ww,
                                   tensors.is_array() ? tensors.size() : 0, slots.size()));
   std::vector<DenseLayer> layers(6);
+  std::vector<std::tuple<size_t, size_t, std::string>> extents;  // (offset, bytes, name): must tile the file
   for (size_t k = 0; k < slots.size(); ++k) {
     const TensorSlot& s = slots[k];
     const json& t = tensors[k];
     if (field<std::string>(t, "name", ww) != s.name)
       throw FormatError(fmt::format("{}: tensor {} is '{}', expected '{}'", ww, k,
                                     field<std::string>(t, "name", ww), s.name));
-    const auto shape = field<std::vector<int64_t>>(t, "shape", ww + " " + s.name);
+    const json shape_json = field<json>(t, "shape", ww + " " + s.name);
+    if (!shape_json.is_array())
+      throw FormatError(fmt::format("{}: tensor '{}': field 'shape' is not an array", ww, s.name));
+    std::vector<int64_t> shape;
+    for (const json& extent : shape_json)
+      shape.push_back(json_integer<int64_t>(extent, "shape", ww + " " + s.name));
     const std::vector<int64_t> expected =
         s.cols > 0 ? std::vector<int64_t>{s.rows, s.cols} : std::vector<int64_t>{s.rows};
     if (shape != expected)
@@ -413,9 +452,12 @@ Bundle read_bundle(const std::string& dir) {
                                     s.name, fmt::join(shape, ", "), fmt::join(expected, ", ")));
     const auto offset = field<size_t>(t, "offset", ww + " " + s.name);
     const size_t count = static_cast<size_t>(s.rows) * static_cast<size_t>(std::max<Eigen::Index>(s.cols, 1));
-    if (offset % sizeof(float) != 0 || offset + count * sizeof(float) > bytes.size())
+    // Compared without offset + size, which can wrap.
+    if (offset % sizeof(float) != 0 || offset > bytes.size() ||
+        count > (bytes.size() - offset) / sizeof(float))
       throw FormatError(fmt::format("{}: tensor '{}' at offset {} runs past the end of {}", ww, s.name,
                                     offset, weights_path));
+    extents.emplace_back(offset, count * sizeof(float), s.name);
     std::vector<float> values(count);
     std::memcpy(values.data(), bytes.data() + offset, count * sizeof(float));
     DenseLayer& l = layers[k / 2];
@@ -425,6 +467,20 @@ Bundle read_bundle(const std::string& dir) {
       l.bias = Eigen::Map<const Eigen::VectorXf>(values.data(), s.rows);
     l.activation = k / 2 == 5 ? Activation::kLinear : Activation::kTanh;
   }
+  std::sort(extents.begin(), extents.end());
+  size_t end = 0;
+  for (const auto& [offset, size, name] : extents) {
+    if (offset < end)
+      throw FormatError(fmt::format("{}: tensor '{}' at offset {} overlaps the one before it in {}", ww, name,
+                                    offset, weights_path));
+    if (offset > end)
+      throw FormatError(fmt::format("{}: bytes {} to {} of {} belong to no tensor (they must tile the file)",
+                                    ww, end, offset, weights_path));
+    end = offset + size;
+  }
+  if (end != bytes.size())
+    throw FormatError(fmt::format("{}: the tensors cover {} of the {} bytes of {} (they must tile the file)",
+                                  ww, end, bytes.size(), weights_path));
   b.encoder.assign(layers.begin(), layers.begin() + 3);
   b.decoder.assign(layers.begin() + 3, layers.end());
   try {
@@ -450,8 +506,13 @@ Bundle read_bundle(const std::string& dir, const std::string& expected_spec_hash
 }
 
 FeatureOptions feature_options_for_encode(const Bundle& bundle) {
-  if (bundle.feature_source.options) return *bundle.feature_source.options;
-  if (bundle.feature_source.layout.empty()) return FeatureOptions{};  // version 1: the defaults it assumed
+  FeatureOptions options;                   // version 1 (no layout): the defaults it assumed
+  options.write_texton_dictionary = false;  // a loader never writes
+  if (bundle.feature_source.options) {
+    options = *bundle.feature_source.options;
+    options.write_texton_dictionary = false;
+  }
+  if (bundle.feature_source.options || bundle.feature_source.layout.empty()) return options;
   throw Error(fmt::format(
       "bundle for '{}' stores a feature layout of {} blocks ('{}', ...) but not the feature "
       "options that give it; its features cannot be recomputed",

@@ -101,7 +101,8 @@ RowMatrixF reconstruct_standardized(const Bundle& bundle, const RowMatrixF& stan
 RowMatrixF standardize_inputs(const Bundle& bundle, const TrainingData& data);
 
 // The FeatureOptions that compute this bundle's feature inputs: the stored ones, or for a version 1 bundle
-// (no feature source) FeatureOptions{}. Throws Error when the bundle has a layout but no options for it.
+// (no feature source) FeatureOptions{}; with write_texton_dictionary false (a named dictionary must exist;
+// nothing is written). Throws Error when the bundle has a layout but no options for it.
 FeatureOptions feature_options_for_encode(const Bundle& bundle);
 // Throws Error naming the first block that differs when `layout` (an extractor's) is not the bundle's
 // (for a bundle without a stored layout: only the total width is checked against feature_dim).
