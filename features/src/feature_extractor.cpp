@@ -163,6 +163,10 @@ TextonDictionary trees_texton_dictionary(const FeatureOptions& options, Renderer
   const std::string path =
       options.texton_dictionary.empty() ? default_texton_dictionary_path(options) : options.texton_dictionary;
   const std::string source = texton_source(options);
+  if (!options.write_texton_dictionary && !options.texton_dictionary.empty() &&
+      !std::filesystem::exists(path))
+    throw IoError(
+        fmt::format("texton dictionary '{}' does not exist (it is read, never created, here)", path));
   if (std::filesystem::exists(path)) {
     TextonDictionary d = read_texton_dictionary(path);
     if (d.source == source && d.count() == options.textons.textons) return d;
@@ -179,6 +183,7 @@ TextonDictionary trees_texton_dictionary(const FeatureOptions& options, Renderer
     masks.push_back(foreground_mask(greys.back()));
   }
   TextonDictionary d = learn_textons(greys, masks, options.textons, source);
+  if (!options.write_texton_dictionary) return d;
   std::filesystem::create_directories(std::filesystem::path(path).parent_path());
   write_texton_dictionary(d, path);
   return d;

@@ -10,9 +10,11 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <utility>
 
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
+#include "procspace/models/json_read.hpp"
 
 namespace procspace {
 namespace {
@@ -229,18 +231,19 @@ void write_texton_dictionary(const TextonDictionary& dictionary, const std::stri
 TextonDictionary read_texton_dictionary(const std::string& path) {
   const std::string text = read_file(path);
   try {
-    const nlohmann::json j = nlohmann::json::parse(text);
+    const nlohmann::json j = parse_json(text, path);
     if (!j.is_object() || j.value("format", "") != "procspace-textons")
       throw FormatError(fmt::format("'{}' is not a procspace texton dictionary", path));
-    if (j.at("version").get<int>() != kTextonJsonVersion)
+    if (json_integer<int64_t>(j.at("version"), "version", path) != kTextonJsonVersion)
       throw FormatError(fmt::format("'{}' has texton dictionary version {}, expected {}", path,
                                     j.at("version").dump(), kTextonJsonVersion));
     TextonDictionary d;
     d.filter_bank = j.at("filter_bank").get<std::string>();
-    d.filters = j.at("filters").get<int>();
+    d.filters = json_integer<int>(j.at("filters"), "filters", path);
     d.source = j.value("source", "");
     const auto& centers = j.at("centers");
-    if (!centers.is_array() || static_cast<int>(centers.size()) != j.at("textons").get<int>())
+    if (!centers.is_array() ||
+        std::cmp_not_equal(centers.size(), json_integer<int64_t>(j.at("textons"), "textons", path)))
       throw FormatError(fmt::format("'{}': 'centers' does not hold 'textons' rows", path));
     for (size_t t = 0; t < centers.size(); ++t) {
       if (!centers[t].is_array() || static_cast<int>(centers[t].size()) != d.filters)

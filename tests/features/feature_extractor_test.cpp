@@ -127,6 +127,24 @@ TEST(FeatureExtractor, TextonDictionaryIsCachedAndChecked) {
   EXPECT_THROW(make_feature_extractor("trees", other), FormatError);
 }
 
+// Options read from a bundle never write: a named dictionary that is missing is an IoError, and neither it
+// nor its folders appear (issue 16: `encode` used to create the path).
+TEST(FeatureExtractor, OptionsThatMayNotWriteNeverCreateTheDictionary) {
+  REQUIRE_RENDERER();
+  FeatureOptions o = test_options();
+  const std::filesystem::path folder = std::filesystem::path(temp_path("no_such_folder"));
+  std::filesystem::remove_all(folder);
+  o.texton_dictionary = (folder / "deeper" / "textons.json").string();
+  o.write_texton_dictionary = false;
+  try {
+    make_feature_extractor("trees", o);
+    ADD_FAILURE() << "a missing texton dictionary was accepted";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find(o.texton_dictionary), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(folder));
+}
+
 TEST(FeatureExtractor, BatchMatchesSingleShapesWithTwoThreads) {
   REQUIRE_RENDERER();
   const ProceduralModel& m = model("containers");

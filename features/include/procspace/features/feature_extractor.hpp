@@ -31,6 +31,9 @@ struct FeatureOptions {
   // The Trees texton dictionary JSON: read if it exists and was learned with these options and the current
   // Trees spec, else learned and written there. Empty: default_texton_dictionary_path(*this).
   std::string texton_dictionary;
+  // false for options read from a file (a bundle's): nothing is written, a named texton_dictionary that is
+  // missing or learned otherwise is an error, a missing default cache is learned in memory only. Not stored.
+  bool write_texton_dictionary = true;
 
   void validate() const;  // throws Error naming the bad field
 };
