@@ -1,18 +1,25 @@
 #include "procspace/sampling/dataset.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
-#include <set>
-
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <type_traits>
 
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
+#include "procspace/models/json_read.hpp"
+#include "procspace/models/procedural_model.hpp"
 #include "procspace/sampling/ctree.hpp"
 
 namespace procspace {
+namespace {
+constexpr const char* kDatasetFormat = "procspace-dataset";
+}  // namespace
 
 void Dataset::validate() const {
   const auto fail = [](const std::string& why) { throw ValidationError(fmt::format("dataset: {}", why)); };
@@ -104,7 +111,7 @@ void save_dataset(const Dataset& dataset, const std::string& dir) {
   for (const FeatureBlock& b : dataset.feature_layout)
     layout.push_back({{"name", b.name}, {"offset", b.offset}, {"size", b.size}});
   const nlohmann::json manifest = {
-      {"format", "procspace-dataset"},
+      {"format", kDatasetFormat},
       {"version", Dataset::kVersion},
       {"model", dataset.model},
       {"spec_hash", dataset.spec_hash},
@@ -131,25 +138,36 @@ void save_dataset(const Dataset& dataset, const std::string& dir) {
 
 Dataset load_dataset(const std::string& dir, const std::string& expected_spec_hash) {
   const std::string manifest_path = (std::filesystem::path(dir) / "manifest.json").string();
-  nlohmann::json m;
-  try {
-    m = nlohmann::json::parse(read_file(manifest_path));
-  } catch (const nlohmann::json::exception& e) {
-    throw FormatError(fmt::format("{}: not valid JSON: {}", manifest_path, e.what()));
-  }
+  const nlohmann::json m = parse_json(read_file(manifest_path), manifest_path);
   const auto field = [&](const char* name) -> const nlohmann::json& {
     if (!m.is_object() || !m.contains(name))
       throw FormatError(fmt::format("{}: missing field '{}'", manifest_path, name));
     return m.at(name);
   };
   const auto get = [&]<typename T>(const char* name, T& out) {
-    try {
-      out = field(name).get<T>();
-    } catch (const nlohmann::json::exception&) {
-      throw FormatError(
-          fmt::format("{}: field '{}' has the wrong type ({})", manifest_path, name, field(name).dump()));
+    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+      out = json_integer<T>(field(name), name, manifest_path);
+    } else if constexpr (std::is_same_v<T, std::vector<uint64_t>> || std::is_same_v<T, std::vector<size_t>>) {
+      if (!field(name).is_array())
+        throw FormatError(fmt::format("{}: field '{}' is not an array", manifest_path, name));
+      out.clear();
+      for (const nlohmann::json& v : field(name))
+        out.push_back(json_integer<typename T::value_type>(v, name, manifest_path));
+    } else {
+      try {
+        out = field(name).get<T>();
+      } catch (const nlohmann::json::exception&) {
+        throw FormatError(
+            fmt::format("{}: field '{}' has the wrong type ({})", manifest_path, name, field(name).dump()));
+      }
     }
   };
+  std::string format;
+  get("format", format);
+  if (format != kDatasetFormat)
+    throw FormatError(
+        fmt::format("{}: field 'format' is '{}', not '{}'{}", manifest_path, format, kDatasetFormat,
+                    format == "procspace-bundle" ? " (this is a trained bundle, not a dataset)" : ""));
   int version = 0;
   get("version", version);
   if (version != Dataset::kVersion)
@@ -173,27 +191,40 @@ Dataset load_dataset(const std::string& dir, const std::string& expected_spec_ha
   get("ctree", d.ctree_newick);
   nlohmann::json layout;
   get("feature_layout", layout);
-  if (!layout.is_array())
-    throw FormatError(fmt::format("{}: field 'feature_layout' is not an array", manifest_path));
+  if (!layout.is_array() || layout.empty())
+    throw FormatError(fmt::format("{}: field 'feature_layout' is not a non-empty array", manifest_path));
   for (const nlohmann::json& b : layout) {
     FeatureBlock block;
     try {
       block.name = b.at("name").get<std::string>();
-      block.offset = b.at("offset").get<size_t>();
-      block.size = b.at("size").get<size_t>();
+      block.offset = json_integer<size_t>(b.at("offset"), "feature_layout offset", manifest_path);
+      block.size = json_integer<size_t>(b.at("size"), "feature_layout size", manifest_path);
     } catch (const nlohmann::json::exception&) {
       throw FormatError(
           fmt::format("{}: field 'feature_layout' has a bad block {}", manifest_path, b.dump()));
     }
     d.feature_layout.push_back(block);
   }
-  if (iterations != d.energies.size())
-    throw FormatError(fmt::format("{}: field 'iterations' is {} but 'energies' has {}", manifest_path,
-                                  iterations, d.energies.size()));
+  const std::vector<std::string> known = model_names();
+  if (std::find(known.begin(), known.end(), d.model) == known.end())
+    throw FormatError(fmt::format("{}: field 'model' is '{}', not a known model ({})", manifest_path, d.model,
+                                  fmt::join(known, ", ")));
+  const ParamSpec& spec = model(d.model).spec();
   if (!expected_spec_hash.empty() && d.spec_hash != expected_spec_hash)
     throw ParamError(
         fmt::format("{}: field 'spec_hash' is {}, the model's spec is {} (the model changed since sampling)",
                     manifest_path, d.spec_hash, expected_spec_hash));
+  if (d.spec_hash != spec.hash())
+    throw FormatError(
+        fmt::format("{}: field 'spec_hash' is {}, the '{}' model's spec is {} (another model, or it changed "
+                    "since sampling)",
+                    manifest_path, d.spec_hash, d.model, spec.hash()));
+  if (param_count != spec.size())
+    throw FormatError(fmt::format("{}: field 'param_count' is {}, the '{}' model has {} parameters",
+                                  manifest_path, param_count, d.model, spec.size()));
+  if (iterations != d.energies.size())
+    throw FormatError(fmt::format("{}: field 'iterations' is {} but 'energies' has {}", manifest_path,
+                                  iterations, d.energies.size()));
   d.params = read_npy((std::filesystem::path(dir) / "params.npy").string(), NpyValues::kFinite);
   d.features = read_npy((std::filesystem::path(dir) / "features.npy").string(), NpyValues::kFinite);
   const auto shape = [&](const char* file, const NpyArray& a, size_t cols, const char* cols_field) {

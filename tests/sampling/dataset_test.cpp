@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
+#include "procspace/models/procedural_model.hpp"
 #include "procspace/sampling/dataset.hpp"
 
 namespace procspace {
@@ -13,10 +15,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Three rows of the registered containers model (the loader checks model, spec hash and width against it).
 Dataset small_dataset() {
+  const ParamSpec& spec = model("containers").spec();
   Dataset d;
   d.model = "containers";
-  d.spec_hash = "0123456789abcdef";
+  d.spec_hash = spec.hash();
   d.seed = 42;
   d.sample_seeds = {7, 8, 9};
   d.energies = {0.5, 0.3, 0.25};
@@ -26,7 +30,8 @@ Dataset small_dataset() {
   d.feature_layout = {{"view0.shape_context", 0, 2}, {"view1.shape_context", 2, 2}};
   d.ctree_newick = "((0,1),2,(3,4));";
   d.selected_leaves = {0, 2, 4};
-  d.params = {3, 2, {0.f, 0.5f, 1.f, 0.25f, 0.75f, 0.125f}};
+  d.params = {3, spec.size(), {}};
+  for (size_t i = 0; i < 3 * spec.size(); ++i) d.params.data.push_back(float(i % 5) / 4.0f);
   d.features = {3, 4, {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12}};
   return d;
 }
@@ -106,6 +111,63 @@ TEST(Dataset, DamagedManifestsNameTheField) {
   EXPECT_NE(load_error(dir, "ffffffffffffffff").find("'spec_hash'"), std::string::npos);
   write_file_atomically(dir + "/manifest.json", "{ not json");
   EXPECT_THROW(load_dataset(dir), FormatError);
+}
+
+// Expects load_dataset to throw E naming `needle`, and the manifest to be byte-identical afterwards.
+template <typename E>
+void expect_refused(const std::string& dir, const std::string& needle) {
+  const std::string before = read_file(dir + "/manifest.json");
+  try {
+    load_dataset(dir);
+    ADD_FAILURE() << "dataset loaded; expected an error naming " << needle;
+  } catch (const E& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(read_file(dir + "/manifest.json"), before);
+}
+
+TEST(Dataset, ManifestsOfAnotherModelOrKindAreRefused) {
+  const std::string dir = temp_dir("dataset_foreign");
+  const auto edited = [&](const std::function<void(nlohmann::json&)>& edit) {
+    save_dataset(small_dataset(), dir);
+    edit_manifest(dir, edit);
+  };
+  edited([](nlohmann::json& m) { m["model"] = "teapots"; });
+  expect_refused<FormatError>(dir, "'model'");
+  edited([](nlohmann::json& m) { m["model"] = "trees"; });  // containers rows labelled as the other model
+  expect_refused<FormatError>(dir, "'spec_hash'");
+  edited([](nlohmann::json& m) { m["spec_hash"] = "0123456789abcdef"; });  // no expected hash given
+  expect_refused<FormatError>(dir, "'spec_hash'");
+  edited([](nlohmann::json& m) { m["param_count"] = 2; });
+  expect_refused<FormatError>(dir, "'param_count'");
+  edited([](nlohmann::json& m) { m["format"] = "procspace-bundle"; });
+  expect_refused<FormatError>(dir, "bundle, not a dataset");
+  edited([](nlohmann::json& m) { m.erase("format"); });
+  expect_refused<FormatError>(dir, "'format'");
+  edited([](nlohmann::json& m) { m["feature_layout"] = nlohmann::json::array(); });
+  expect_refused<FormatError>(dir, "'feature_layout'");
+}
+
+TEST(Dataset, IntegersAreRangeCheckedAndJsonIsStrict) {
+  const std::string dir = temp_dir("dataset_integers");
+  const auto edited = [&](const std::function<void(nlohmann::json&)>& edit) {
+    save_dataset(small_dataset(), dir);
+    edit_manifest(dir, edit);
+  };
+  edited([](nlohmann::json& m) { m["rows"] = 12.5; });
+  expect_refused<FormatError>(dir, "'rows'");
+  edited([](nlohmann::json& m) { m["version"] = 4294967297ull; });  // 2^32 + 1: an int cast reads 1
+  expect_refused<FormatError>(dir, "'version'");
+  edited([](nlohmann::json& m) { m["sample_seeds"][0] = -1; });
+  expect_refused<FormatError>(dir, "'sample_seeds'");
+  edited([](nlohmann::json& m) { m["selected_leaves"][1] = 2.5; });
+  expect_refused<FormatError>(dir, "'selected_leaves'");
+  save_dataset(small_dataset(), dir);
+  std::string text = read_file(dir + "/manifest.json");
+  write_file_atomically(dir + "/manifest.json", "{\"seed\": 1, " + text.substr(text.find('{') + 1));
+  expect_refused<FormatError>(dir, "'seed' is given twice");
+  write_file_atomically(dir + "/manifest.json", "{\"w\": 1e400, " + text.substr(text.find('{') + 1));
+  expect_refused<FormatError>(dir, "'w'");
 }
 
 TEST(Dataset, NanFeaturesAndBadParamsAreRejected) {
