@@ -1,11 +1,13 @@
 #include "procspace/sampling/kde/landmark_store.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <sqlite3.h>
 
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "procspace/models/error.hpp"
 
@@ -68,26 +70,41 @@ const char* to_string(LandmarkSource source) {
   return "user";
 }
 
-LandmarkStore::LandmarkStore(const std::string& path) : path_(path) {
-  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
+LandmarkStore::LandmarkStore(const std::string& path, StoreAccess access) : path_(path) {
+  const bool read_only = access == StoreAccess::kReadOnly;
+  const int flags = read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
+  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     throw IoError(fmt::format("landmark store '{}': cannot open: {}", path, msg));
   }
   sqlite3_busy_timeout(db_, 5000);
   try {
-    // Rollback journal with full sync: a committed transaction survives a crash, an open one is undone.
-    exec("PRAGMA journal_mode=DELETE; PRAGMA synchronous=FULL;");
-    exec(
-        "BEGIN IMMEDIATE;"
-        "CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);"
-        "CREATE TABLE IF NOT EXISTS landmarks (id INTEGER PRIMARY KEY AUTOINCREMENT, model TEXT NOT NULL,"
-        " spec_hash TEXT NOT NULL, params TEXT NOT NULL, source TEXT NOT NULL, name TEXT NOT NULL DEFAULT '',"
-        " created_unix INTEGER NOT NULL);"
-        "CREATE INDEX IF NOT EXISTS landmarks_by_model ON landmarks (model);"
-        "INSERT OR IGNORE INTO meta (key, value) VALUES ('format', 'procspace-landmarks');"
-        "INSERT OR IGNORE INTO meta (key, value) VALUES ('version', '1');"
-        "COMMIT;");
+    // Looked at before anything is written: only a new, empty file gets the tables.
+    std::set<std::string> tables;
+    {
+      Statement q(db_, "SELECT name FROM sqlite_master WHERE type = 'table'");
+      while (q.step()) tables.insert(q.text(0));
+    }
+    if (tables.empty() && !read_only) {
+      // Rollback journal with full sync: a committed transaction survives a crash, an open one is undone.
+      exec("PRAGMA journal_mode=DELETE; PRAGMA synchronous=FULL;");
+      exec(
+          "BEGIN IMMEDIATE;"
+          "CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);"
+          "CREATE TABLE IF NOT EXISTS landmarks (id INTEGER PRIMARY KEY AUTOINCREMENT, model TEXT NOT NULL,"
+          " spec_hash TEXT NOT NULL, params TEXT NOT NULL, source TEXT NOT NULL, name TEXT NOT NULL DEFAULT "
+          "'', created_unix INTEGER NOT NULL);"
+          "CREATE INDEX IF NOT EXISTS landmarks_by_model ON landmarks (model);"
+          "INSERT OR IGNORE INTO meta (key, value) VALUES ('format', 'procspace-landmarks');"
+          "INSERT OR IGNORE INTO meta (key, value) VALUES ('version', '1');"
+          "COMMIT;");
+      tables = {"meta", "landmarks"};
+    }
+    if (!tables.contains("meta") || !tables.contains("landmarks"))
+      throw FormatError(
+          fmt::format("landmark store '{}': not a landmark database (it holds tables: {})", path,
+                      tables.empty() ? std::string("none") : fmt::format("{}", fmt::join(tables, ", "))));
     Statement q(db_, "SELECT key, value FROM meta WHERE key IN ('format', 'version') ORDER BY key");
     std::string format, version;
     while (q.step()) (q.text(0) == "format" ? format : version) = q.text(1);
@@ -95,6 +112,7 @@ LandmarkStore::LandmarkStore(const std::string& path) : path_(path) {
       throw FormatError(
           fmt::format("landmark store '{}': format '{}' version '{}', expected procspace-landmarks {}", path,
                       format, version, kLandmarkStoreVersion));
+    if (!read_only) exec("PRAGMA journal_mode=DELETE; PRAGMA synchronous=FULL;");
   } catch (const IoError& e) {
     sqlite3_close(db_);
     throw FormatError(fmt::format("landmark store '{}': not a landmark database ({})", path, e.what()));

@@ -21,8 +21,8 @@ void Quartet::validate(size_t n_taxa) const {
     for (int j = 0; j < i; ++j)
       if (t[i] == t[j]) throw ValidationError(fmt::format("quartet repeats taxon {}", t[i]));
   }
-  if (!std::isfinite(weight) || weight < 0.0)
-    throw ValidationError(fmt::format("quartet weight {} is not a finite number >= 0", weight));
+  if (!(weight >= 0.0 && weight <= kMaxQuartetWeight))
+    throw ValidationError(fmt::format("quartet weight {} is outside [0, {:g}]", weight, kMaxQuartetWeight));
 }
 
 Eigen::MatrixXf distance_matrix(size_t n, const DistanceFn& distance) {
@@ -142,6 +142,9 @@ LabeledQuartets parse_quartets(const std::string& text, const std::string& sourc
       }
       if (used != t[4].size() || !std::isfinite(weight) || weight < 0.0)
         fail(fmt::format("weight '{}' is not a finite number >= 0", t[4]));
+      if (weight > kMaxQuartetWeight)
+        fail(fmt::format("weight '{}' is above {:g} (weights are relative; huge ones overflow the solver)",
+                         t[4], kMaxQuartetWeight));
     }
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < i; ++j)

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "procspace/models/error.hpp"
@@ -145,6 +146,52 @@ TEST(KdeLandmarkStore, RejectsForeignDatabases) {
           "CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);"
           "INSERT INTO meta VALUES ('format', 'something-else'), ('version', '1');");
   EXPECT_THROW(LandmarkStore store(path), FormatError);
+  std::filesystem::remove(path);
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Another application's database, garbage, or (read-only) an empty file: refused, and the file is
+// byte-identical afterwards: no meta or landmarks table is created in it (issue 16).
+TEST(KdeLandmarkStore, ForeignFilesAreRefusedUntouched) {
+  const std::string path = temp_db("unrelated");
+  raw_sql(path,
+          "CREATE TABLE photos (id INTEGER PRIMARY KEY, title TEXT); INSERT INTO photos VALUES (1, 'x');");
+  for (const StoreAccess access : {StoreAccess::kReadWrite, StoreAccess::kReadOnly}) {
+    const std::string before = file_bytes(path);
+    try {
+      LandmarkStore store(path, access);
+      ADD_FAILURE() << "an unrelated database opened as a landmark store";
+    } catch (const FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("not a landmark database"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("photos"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(file_bytes(path), before);
+  }
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << std::string(4096, 'x');
+  const std::string garbage = file_bytes(path);
+  EXPECT_THROW(LandmarkStore store(path), FormatError);
+  EXPECT_EQ(file_bytes(path), garbage);
+  std::ofstream(path, std::ios::binary | std::ios::trunc);
+  EXPECT_THROW(LandmarkStore store(path, StoreAccess::kReadOnly), FormatError);
+  EXPECT_EQ(std::filesystem::file_size(path), 0u);
+  std::filesystem::remove(path);
+  EXPECT_THROW(LandmarkStore store(path, StoreAccess::kReadOnly), IoError);  // missing: not created
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+TEST(KdeLandmarkStore, ReadOnlyListsAndNeverWrites) {
+  const ThreeParams m;
+  const std::string path = temp_db("read_only");
+  { LandmarkStore(path).add(m, {1.0, 0.0, 1.0}, LandmarkSource::kUser); }
+  const std::string before = file_bytes(path);
+  LandmarkStore store(path, StoreAccess::kReadOnly);
+  EXPECT_EQ(store.list(m).size(), 1u);
+  EXPECT_THROW(store.add(m, {1.0, 0.0, 1.0}, LandmarkSource::kUser), Error);
+  EXPECT_EQ(file_bytes(path), before);
   std::filesystem::remove(path);
 }
 

@@ -84,6 +84,12 @@ TEST(QuartetFile, ErrorsNameTheLine) {
   EXPECT_EQ(message("a b c d nan\n").rfind("q.txt:1:", 0), 0u);
   EXPECT_EQ(message("\n\na b a d\n").rfind("q.txt:3:", 0), 0u);
   EXPECT_NE(message("# nothing\n").find("no quartets"), std::string::npos);
+  // Finite but absurd: sums of such weights overflow the solver ("internal error" before issue 16).
+  EXPECT_EQ(message("a b c d 1e308\n").rfind("q.txt:1: weight '1e308' is above", 0), 0u)
+      << message("a b c d 1e308\n");
+  EXPECT_EQ(message("a b c d 1e400\n").rfind("q.txt:1:", 0), 0u);
+  EXPECT_NO_THROW(parse_quartets("a b c d 1e9\n"));
+  EXPECT_THROW((Quartet{0, 1, 2, 3, 1e308}.validate(4)), ValidationError);
 }
 
 }  // namespace

@@ -9,7 +9,12 @@
 
 namespace procspace {
 
-// The unrooted quartet topology ab|cd (a, b on one side of the inner edge, c, d on the other), weight >= 0.
+// Largest quartet weight accepted: the four-point weights lie in [0, 1], and sums of millions of weights
+// near DBL_MAX (1e308) overflow the Quartets MaxCut arithmetic to inf / NaN.
+inline constexpr double kMaxQuartetWeight = 1e9;
+
+// The unrooted quartet topology ab|cd (a, b on one side of the inner edge, c, d on the other), weight in
+// [0, kMaxQuartetWeight].
 struct Quartet {
   int a = 0, b = 0, c = 0, d = 0;
   double weight = 1.0;
@@ -52,8 +57,8 @@ struct LabeledQuartets {
   std::vector<std::string> labels;
   std::vector<Quartet> quartets;
 };
-// Throws FormatError "<source>:<line>: ..." for a malformed line (token count, weight not a finite number >=
-// 0, a label repeated within the quartet) or a file without quartets.
+// Throws FormatError "<source>:<line>: ..." for a malformed line (token count, weight not a number in
+// [0, kMaxQuartetWeight], a label repeated within the quartet) or a file without quartets.
 LabeledQuartets parse_quartets(const std::string& text, const std::string& source = "quartets");
 
 }  // namespace procspace

@@ -27,11 +27,15 @@ struct StoredLandmark {
 
 inline constexpr int kLandmarkStoreVersion = 1;
 
+// kReadOnly: for callers that only list (SQLITE_OPEN_READONLY); the file must already be a landmark store.
+enum class StoreAccess { kReadWrite, kReadOnly };
+
 class LandmarkStore {
  public:
-  // Opens or creates the database. Throws IoError if it cannot be opened, FormatError if it is not a landmark
-  // store of a known version.
-  explicit LandmarkStore(const std::string& path);
+  // Opens the database; kReadWrite creates it (and its tables) when the file is new or empty. Throws IoError
+  // if it cannot be opened, FormatError if it is not a landmark store of a known version: another SQLite
+  // database or garbage is refused before anything is written to it.
+  explicit LandmarkStore(const std::string& path, StoreAccess access = StoreAccess::kReadWrite);
   ~LandmarkStore();
   LandmarkStore(const LandmarkStore&) = delete;
   LandmarkStore& operator=(const LandmarkStore&) = delete;
