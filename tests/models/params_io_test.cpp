@@ -106,6 +106,18 @@ TEST(ParamsJson, StructureErrors) {
   EXPECT_THROW(read_params_json("/nonexistent/procspace.json"), IoError);
 }
 
+// Issue 16: 1e400 ended as "internal error", a repeated key silently took the last value, and a version
+// of 2^32 + 1 read as 1.
+TEST(ParamsJson, StrictJsonNamesTheField) {
+  const std::string name = first_model().spec()[0].name;
+  expect_error_naming<FormatError>(json_with("\"" + name + "\": 1e400"), "'" + name + "'");
+  expect_error_naming<FormatError>(json_with("\"" + name + "\": 1e400"), "too large");
+  expect_error_naming<FormatError>(json_with("\"" + name + "\": 0.5, \"" + name + "\": 0.6"),
+                                   "'" + name + "' is given twice");
+  expect_error_naming<FormatError>(
+      "{\"model\": \"" + first_model().name() + "\", \"version\": 4294967297, \"params\": {}}", "'version'");
+}
+
 TEST(ParamsJson, WriterRejectsInvalidParams) {
   const ProceduralModel& m = first_model();
   Params raw = m.spec().defaults();
