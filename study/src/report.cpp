@@ -136,6 +136,7 @@ Computed compute(const StudyDb& db, const ReportOptions& options) {
   Computed c;
   c.report.study = db.study();
   const Study& study = c.report.study;
+  check_rows(db, study);
   const ProceduralModel& m = model(study.model);
   c.participants = db.participants();
   c.tasks = db.tasks();
@@ -464,6 +465,7 @@ Report write_report(const StudyDb& db, const std::string& dir, const ReportOptio
 }
 
 size_t export_events_csv(const StudyDb& db, const std::string& path) {
+  if (db.has_study()) check_rows(db, db.study());
   std::map<std::string, ParticipantRow> participants;
   for (const ParticipantRow& p : db.participants()) participants[p.id] = p;
   std::map<std::pair<std::string, int>, TaskRow> tasks;

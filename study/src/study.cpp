@@ -6,9 +6,11 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <type_traits>
 
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
+#include "procspace/models/json_read.hpp"
 #include "procspace/models/procedural_model.hpp"
 #include "procspace/train/bundle.hpp"
 
@@ -60,14 +62,14 @@ class Fields {
     if (!v.is_number()) fail(key, fmt::format("must be a number, not {}", v.dump()));
     return v.get<double>();
   }
-  int64_t integer(const std::string& key, std::optional<int64_t> fallback = std::nullopt) {
+  // Range-checked: a value that does not fit T (a target of 2^40 for an int) is an error, not a wrap.
+  template <typename T = int64_t>
+  T integer(const std::string& key, std::optional<std::type_identity_t<T>> fallback = std::nullopt) {
     if (!has(key)) {
       if (fallback) return *fallback;
       fail(key, "is missing");
     }
-    const json& v = object_.at(key);
-    if (!v.is_number_integer()) fail(key, fmt::format("must be an integer, not {}", v.dump()));
-    return v.get<int64_t>();
+    return json_integer<T>(object_.at(key), name(key), source_);
   }
   bool boolean(const std::string& key, bool fallback) {
     if (!has(key)) return fallback;
@@ -208,16 +210,11 @@ void Study::validate() const {
 }
 
 Study parse_study(const std::string& json_text, const std::string& source) {
-  json root;
-  try {
-    root = json::parse(json_text);
-  } catch (const json::parse_error& e) {
-    throw FormatError(fmt::format("{}: not valid JSON ({})", source, e.what()));
-  }
+  const json root = parse_json(json_text, source);
   Fields top(root, "", source);
   if (top.text("format") != kFormat) top.fail("format", fmt::format("must be \"{}\"", kFormat));
   Study s;
-  s.version = static_cast<int>(top.integer("version"));
+  s.version = top.integer<int>("version");
   if (s.version != kStudyVersion)
     top.fail("version", fmt::format("{} is not supported (this build reads {})", s.version, kStudyVersion));
   s.name = top.text("name");
@@ -266,7 +263,7 @@ Study parse_study(const std::string& json_text, const std::string& source) {
     else
       f.fail("kind", fmt::format("unknown kind \"{}\" (use \"design\", \"replicate\")", kind));
     task.interface = interface_field(f, "interface");
-    task.target = static_cast<int>(f.integer("target", -1));
+    task.target = f.integer<int>("target", -1);
     task.time_limit_s = f.number("time_limit_s", 0.0);
     task.ask_satisfied = f.boolean("ask_satisfied", task.kind == TaskKind::kReplicate);
     task.instructions = f.text("instructions", "");
@@ -275,7 +272,7 @@ Study parse_study(const std::string& json_text, const std::string& source) {
   }
   if (top.has("questionnaire")) {
     Fields q(top.at("questionnaire"), "questionnaire", source);
-    s.questionnaire.scale = static_cast<int>(q.integer("scale", 5));
+    s.questionnaire.scale = q.integer<int>("scale", 5);
     const json& items = q.array("items");
     for (size_t i = 0; i < items.size(); ++i) {
       Fields f(items[i], fmt::format("questionnaire.items[{}]", i), source);

@@ -89,6 +89,36 @@ TEST(StudyFile, EachBadFieldIsNamed) {
   }
 }
 
+// Integers that do not fit (2^40 read as 0 by an int cast), numbers beyond a double, keys given twice.
+TEST(StudyFile, IntegersAreRangeCheckedAndJsonIsStrict) {
+  nlohmann::json j = valid_json();
+  j["tasks"][1]["target"] = 1099511627776ull;  // 2^40
+  EXPECT_NE(error_of(j).find("s.json: field 'tasks[1].target' = 1099511627776 is outside"), std::string::npos)
+      << error_of(j);
+  j = valid_json();
+  j["version"] = 4294967297ull;  // 2^32 + 1
+  EXPECT_NE(error_of(j).find("'version'"), std::string::npos) << error_of(j);
+  const std::string text = to_json(default_study("containers"));
+  const auto parse_error = [](const std::string& t) {
+    try {
+      parse_study(t, "s.json");
+    } catch (const FormatError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no FormatError");
+  };
+  std::string huge = text;
+  const size_t value = huge.find("\"time_limit_s\": ") + 16;
+  huge.replace(value, huge.find_first_of(",\n}", value) - value, "1e400");
+  EXPECT_NE(parse_error(huge).find("s.json: field 'time_limit_s' holds a number too large"),
+            std::string::npos)
+      << parse_error(huge);
+  std::string twice = text;
+  twice.insert(twice.find('{') + 1, "\"name\": \"other\",");
+  EXPECT_NE(parse_error(twice).find("s.json: field 'name' is given twice"), std::string::npos)
+      << parse_error(twice);
+}
+
 TEST(StudyFile, NotJsonIsAFormatError) {
   EXPECT_THROW(parse_study("{\"format\": ", "broken.json"), FormatError);
 }

@@ -64,11 +64,17 @@ struct Answer {
   int value = 0;          // 1 .. scale
 };
 
+// kReadOnly: for commands that only read (report, export): SQLITE_OPEN_READONLY, nothing is created or
+// migrated, and the file must already be a study database.
+enum class DbAccess { kReadWrite, kReadOnly };
+
 class StudyDb {
  public:
-  // Opens or creates the file (WAL) and its tables; an existing interaction log gains the study columns.
-  // Throws IoError naming the file and SQLite's message, FormatError for a newer schema version.
-  explicit StudyDb(const std::string& path);
+  // kReadWrite opens or creates the file (WAL) and its tables; an existing interaction log gains the study
+  // columns. A file that is not a study database (another SQLite database, garbage) is a FormatError that
+  // says so, and is left untouched. Throws IoError naming the file and SQLite's message, FormatError for a
+  // newer schema version.
+  explicit StudyDb(const std::string& path, DbAccess access = DbAccess::kReadWrite);
   ~StudyDb();
   StudyDb(const StudyDb&) = delete;
   StudyDb& operator=(const StudyDb&) = delete;
@@ -82,6 +88,9 @@ class StudyDb {
   int64_t epoch_ms() const;  // when the study was bound: the simulated clock starts there
 
   void add_participant(const ParticipantRow& row);  // throws ValidationError for a duplicate id
+  // The readers below check every row (SQLite types, known kinds and interfaces, end >= start, params in
+  // [0,1], no task, answer or event of a participant that does not exist) and throw FormatError naming the
+  // table and row.
   std::vector<ParticipantRow> participants() const;
   std::optional<ParticipantRow> participant(const std::string& id) const;
   void finish_participant(const std::string& id, int64_t finished_ms);
@@ -111,6 +120,11 @@ class StudyDb {
   std::string path_;
   sqlite3* db_ = nullptr;
 };
+
+// Checks the rows against the study they belong to: group indices and names, task indices and kinds,
+// interfaces, Likert items and values within the scale, params of the model's length. Throws FormatError
+// naming the table and row. Readers of a study database call it before using the rows.
+void check_rows(const StudyDb& db, const Study& study);
 
 // Where a participant continues: the first task without an end, or tasks.size() when only the
 // questionnaire is left (done when the participant is finished).
