@@ -55,14 +55,12 @@ void add_simulate(CLI::App& study) {
       study, "simulate",
       "Run simulated participants (labelled simulated, never user results) into a study DB", [a] {
         const std::string bundle = study::resolve_bundle(a->model);
-        study::StudyDb db(a->out);
+        // The study file is read before the database is opened: a bad one must not create tables.
         study::Study s;
-        if (!a->study_file.empty())
-          s = study::read_study(a->study_file);
-        else if (db.has_study())
-          s = db.study();
-        else
-          s = study::default_study(study::bundle_model(bundle));
+        if (!a->study_file.empty()) s = study::read_study(a->study_file);
+        study::StudyDb db(a->out);
+        if (a->study_file.empty())
+          s = db.has_study() ? db.study() : study::default_study(study::bundle_model(bundle));
         study::SimulationOptions options;
         options.seed = a->seed;
         options.progress = [](size_t i, size_t n) {
@@ -88,7 +86,7 @@ void add_report(CLI::App& study) {
   auto no_features = std::make_shared<bool>(false);
   CLI::App* sub =
       add_command(study, "report", "Table 2-style summary, CSV tables and PNG charts of a study DB", [=] {
-        const study::StudyDb db(*db_path);
+        const study::StudyDb db(*db_path, study::DbAccess::kReadOnly);
         study::ReportOptions options;
         options.features = !*no_features;
         options.progress = [](const std::string& what) { fmt::print(stderr, "\rreport: {}   ", what); };
@@ -106,7 +104,7 @@ void add_export(CLI::App& study) {
   auto db_path = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   CLI::App* sub = add_command(study, "export", "One CSV row per logged event, for R / Python", [=] {
-    const study::StudyDb db(*db_path);
+    const study::StudyDb db(*db_path, study::DbAccess::kReadOnly);
     const size_t rows = study::export_events_csv(db, *out);
     fmt::print("{}: {} events -> {}\n", *db_path, rows, *out);
   });
