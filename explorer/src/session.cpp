@@ -7,6 +7,7 @@
 
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
+#include "procspace/models/json_read.hpp"
 
 namespace procspace::explorer {
 namespace {
@@ -72,19 +73,14 @@ std::string session_to_json(const Session& s) {
 }
 
 Session parse_session_json(const std::string& text) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw FormatError(fmt::format("session: not valid JSON ({})", e.what()));
-  }
   const std::string where = "session";
+  const json j = parse_json(text, where);
   if (!j.is_object()) throw FormatError("session: the top level is not a JSON object");
   const json& format = member(j, "format", where);
   if (!format.is_string() || format.get<std::string>() != kSessionFormat)
     throw FormatError(fmt::format("session: \"format\" must be \"{}\"", kSessionFormat));
   const json& version = member(j, "version", where);
-  if (!version.is_number_integer() || version.get<int>() != kSessionVersion)
+  if (!version.is_number_integer() || json_integer<int64_t>(version, "version", where) != kSessionVersion)
     throw FormatError(
         fmt::format("session: version {} is not supported (expected {})", version.dump(), kSessionVersion));
   Session s;
