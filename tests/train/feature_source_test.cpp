@@ -137,6 +137,7 @@ TEST_F(FeatureSourceBundle, TrainingKeepsTheSourceAndTheManifestRoundTripsIt) {
   EXPECT_EQ(o.shape_context.bins(), 60);
   EXPECT_EQ(o.textons.textons, FeatureOptions{}.textons.textons);
   EXPECT_EQ(feature_options_for_encode(loaded).size, 64);
+  EXPECT_FALSE(feature_options_for_encode(loaded).write_texton_dictionary);  // a loader never writes
   EXPECT_NO_THROW(check_feature_layout(loaded, expected_feature_layout(loaded.model, o)));
   FeatureOptions two = o;
   two.views = 2;
