@@ -111,7 +111,7 @@ void add_report(CLI::App& study) {
   CLI::App* sub =
       add_command(study, "report", "Table 2-style summary, CSV tables and PNG charts of a study DB", [=] {
         check_outputs({{"db", *db_path}}, {{"--out", *out, OutputKind::kFolderInto}});
-        const study::StudyDb db(*db_path);
+        const study::StudyDb db(*db_path, study::DbAccess::kReadOnly);
         study::ReportOptions options;
         options.features = !*no_features;
         options.progress = [](const std::string& what) { fmt::print(stderr, "\rreport: {}   ", what); };
@@ -130,7 +130,7 @@ void add_export(CLI::App& study) {
   auto out = std::make_shared<std::string>();
   CLI::App* sub = add_command(study, "export", "One CSV row per logged event, for R / Python", [=] {
     check_outputs({{"db", *db_path}}, {{"--out", *out, OutputKind::kFile, {".csv"}}});
-    const study::StudyDb db(*db_path);
+    const study::StudyDb db(*db_path, study::DbAccess::kReadOnly);
     const size_t rows = study::export_events_csv(db, *out);
     fmt::print("{}: {} events -> {}\n", *db_path, rows, *out);
   });

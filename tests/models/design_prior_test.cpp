@@ -35,7 +35,8 @@ std::vector<Param> four_params() {
                           {"part.thickness", 0.0, 0.1, 0.0, ""},
                           {"body.shape", 0.0, 1.0, 0.5, ""}};
   p[0].prior.kind = ParamPrior::Kind::kLogUniform;
-  p[1].prior = {ParamPrior::Kind::kCount, 2.0, 8.0, 0.3, std::nan(""), 0.9};
+  p[1].prior.kind = ParamPrior::Kind::kCount;
+  p[1].prior.lo = 2.0, p[1].prior.hi = 8.0, p[1].prior.absent = 0.3;
   p[2].prior.lo = 0.02, p[2].prior.hi = 0.1, p[2].prior.absent = 0.6;
   p[2].prior.needs = "part.count";  // no thickness without the part
   return p;
@@ -91,7 +92,9 @@ TEST(DesignPrior, PointMassesCountsAndLogUniformAreHonoured) {
       ++absent_part;
     else
       EXPECT_GE(p[2], 0.02);
-    if (p[1] == 0.0) EXPECT_EQ(p[2], 0.0) << "a setting of an absent part varies";
+    if (p[1] == 0.0) {
+      EXPECT_EQ(p[2], 0.0) << "a setting of an absent part varies";
+    }
   }
   expect_frequency(absent_count, kDraws, 0.3, "count absent");
   expect_frequency(absent_part, kDraws, 0.3 + 0.7 * 0.6, "part absent (by itself or with the count)");
