@@ -157,9 +157,9 @@ TreeParams from_weber_penn(const WeberPenn& w) {
     l.down_angle = w.down_angle[n];
     l.down_angle_v = std::max(w.down_angle_v[n], 0.0f);
     l.down_angle_slope = std::min(w.down_angle_v[n], 0.0f);
-    // Negative nRotate: children alternate by 2 (180 + nRotate) degrees.
+    // Negative nRotate: children alternate at +-|nRotate|, 2 (180 + nRotate) degrees apart (mirrored).
     l.rotate = w.rotate[n] >= 0 ? mirrored(w.rotate[n]) : 0;
-    l.rotate_alternate = w.rotate[n] >= 0 ? 0 : std::clamp(2 * (180 + w.rotate[n]) / 180, 0.0f, 1.0f);
+    l.rotate_alternate = w.rotate[n] >= 0 ? 0 : mirrored(std::fmod(2 * (180 + w.rotate[n]), 360.0f)) / 180;
     l.rotate_v = w.rotate_v[n];
   }
   return p;
@@ -371,12 +371,424 @@ const WeberPenn kPalm{"palm",
                       {0, 60, 20, 0},
                       {0, 25, 0, 0}};
 
+// One species as a preset of Blender's sapling add-on (Blender 2.8+, add_curve_sapling/presets/*.py) gives
+// it, under its key names (camelCase -> snake_case); arrays are levels 0..3.
+struct Sapling {
+  const char* name;
+  const char* description;
+  float shape;  // 0..7; a custom shape 8 is replaced by its least-squares nearest blend of ours (see table)
+  float base_size, scale, scale_v, levels, ratio, ratio_power, root_flare, scale0, scale_v0, base_splits;
+  std::array<float, 4> attract_up;
+  float leaves, leaf_scale, leaf_scale_x, leaf_scale_v, leaf_down_angle, leaf_down_angle_v, leaf_rotate,
+      leaf_rotate_v;
+  bool horz_leaves, prune;
+  float prune_ratio, prune_width, prune_width_peak, prune_power_low, prune_power_high;
+  std::array<float, 4> length, length_v, taper, seg_splits, split_angle, split_angle_v, curve_res, curve,
+      curve_back, curve_v, down_angle, down_angle_v, rotate, rotate_v, branches;
+  bool old_down_angle;  // useOldDownAngle: W&P's down-angle modes (else positive downAngleV is the slope)
+};
+
+// Sapling -> W&P -> continuous parameters. Keys with no counterpart (shapeS, baseSize_s, splitHeight,
+// attractOut, leafDist, leafShape, leafangle, taperCrown, branchDist, splitBias, radiusTweak) are dropped.
+TreeParams from_sapling(const Sapling& s) {
+  WeberPenn w{
+      s.name, s.description, s.shape, s.base_size, s.scale, s.scale_v, s.levels, s.ratio, s.ratio_power, 0,
+      0,                 // sapling has no trunk lobes
+      s.root_flare - 1,  // rootFlare multiplies the base radius: W&P's 1 + Flare at the base
+      s.scale0, s.scale_v0, s.base_splits,
+      0,  // attraction_up: below
+      std::abs(s.leaves), s.leaf_scale,
+      // A fan of |leaves| leaflets at each tip (leaves < 0) reads as one palmate leaf |leaves| times wider.
+      s.leaves < 0 ? std::min(1.0f, -s.leaves * s.leaf_scale_x) : s.leaf_scale_x,
+      s.horz_leaves ? 0.6f : 0.0f,     // "leaves face upwards": W&P aspen's LeafBend (sapling's bend is 0)
+      s.prune ? s.prune_ratio : 0.0f,  // pruning is off in every sapling preset
+      s.prune_width, s.prune_width_peak, s.prune_power_low, s.prune_power_high, s.length, s.length_v, s.taper,
+      s.seg_splits, s.split_angle, s.split_angle_v, s.curve_res, s.curve, s.curve_back, s.curve_v,
+      s.down_angle, s.down_angle_v, s.rotate, s.rotate_v, s.branches};
+  for (int n = 1; n < kLevels; ++n) {
+    const float a = s.down_angle[n], v = s.down_angle_v[n];
+    if (s.old_down_angle) continue;
+    // Positive: downAngle at the crown base to downAngle - V at the top; W&P's slope (A - 5V/8, -5V/8) has
+    // the same ends (sapling's aspen 110, 80 is W&P's 60, -50). Negative: random +-|V|, W&P's positive.
+    w.down_angle[n] = v > 0 ? a - 0.625f * v : a;
+    w.down_angle_v[n] = v > 0 ? -0.625f * v : -v;
+  }
+  TreeParams p = from_weber_penn(w);
+  // Ours bends only levels >= 2 towards +Y: the mean of attractUp over those levels (two-level trees: level
+  // 1's, which then bends nothing but keeps the species' tendency in blends).
+  const int levels = static_cast<int>(s.levels);
+  float attract = 0;
+  for (int n = 2; n < levels; ++n) attract += s.attract_up[n] / static_cast<float>(levels - 2);
+  p.attraction_up = levels > 2 ? attract : s.attract_up[1];
+  for (int n = 0; n < kLevels; ++n) {  // sapling bends curve/2, then curve/2 + curveBack: ours exactly
+    p.level[n].curve = s.curve[n];
+    p.level[n].curve_back = s.curve_back[n];
+    // Sapling flips the sign of its random bend every segment, so its stems wiggle about a straight line;
+    // ours drift: a fifth of curveV gives about the same spread of tip offsets (simulated: 0.18-0.28 for
+    // curveRes 16..3).
+    p.level[n].curve_v = s.curve_v[n] / 5;
+  }
+  // Sapling's leaves have their own angles; a positive leafDownAngleV slopes the angle along the stem
+  // (ours has no slope: the same range, A - V .. A, drawn at random).
+  const float lv = s.leaf_down_angle_v;
+  p.leaf_down_angle = lv > 0 ? s.leaf_down_angle - 0.5f * lv : s.leaf_down_angle;
+  p.leaf_down_angle_v = lv > 0 ? 0.5f * lv : -lv;
+  p.leaf_rotate = mirrored(s.leaf_rotate);
+  p.leaf_rotate_v = s.leaf_rotate_v;
+  p.leaf_scale_v = s.leaf_scale_v;
+  return p;
+}
+
+// Blender 2.8+ sapling presets (Debian's blender package, add_curve_sapling/presets/), values as stored.
+// Custom shapes (shape 8, customShape = crown base, middle, middle height, top) are replaced by the blend of
+// our envelopes nearest in least squares: douglas_fir (0.5, 1, 0.35, 0.1) -> 1.47, japanese_maple
+// (0.7, 1, 0.2, 0.8) -> 2.79, small_pine (0.9, 1, 0.2, 0.2) -> 2.17, white_birch (0.7, 1, 0.3, 0.59) -> 2.61.
+// Clamped to our ranges (to_preset): douglas_fir scale 35 -> 25, scaleV 15 -> 10; japanese_maple's leaves -5
+// (a fan at each tip) become 5 along the stem; small_maple branches[1] 110 -> 100; small_pine leaves 500 ->
+// 160, leafScaleX 0.02 -> 0.05. willow.py predates the newer keys, which take sapling's defaults
+// (leafDownAngle 45, leafDownAngleV 10, leafRotate 137.5, horzLeaves, useOldDownAngle off).
+const Sapling kDouglasFir{
+    .name = "douglas_fir",
+    .description = "Douglas fir (Pseudotsuga menziesii), Blender sapling preset douglas_fir.py",
+    .shape = 1.47f,
+    .base_size = 0.33f,
+    .scale = 35,
+    .scale_v = 15,
+    .levels = 4,
+    .ratio = 0.015f,
+    .ratio_power = 1.2f,
+    .root_flare = 1.3f,
+    .scale0 = 1,
+    .scale_v0 = 0.1f,
+    .base_splits = 0,
+    .attract_up = {0, 0.35f, 0.25f, 0.15f},
+    .leaves = 25,
+    .leaf_scale = 0.17f,
+    .leaf_scale_x = 1,
+    .leaf_scale_v = 0,
+    .leaf_down_angle = 45,
+    .leaf_down_angle_v = 10,
+    .leaf_rotate = 137.5f,
+    .leaf_rotate_v = 0,
+    .horz_leaves = true,
+    .prune = false,
+    .prune_ratio = 1,
+    .prune_width = 0.4f,
+    .prune_width_peak = 0.6f,
+    .prune_power_low = 0.001f,
+    .prune_power_high = 0.5f,
+    .length = {1, 0.2f, 0.55f, 0.45f},
+    .length_v = {0, 0.1f, 0.25f, 0.25f},
+    .taper = {1, 1, 1, 1},
+    .seg_splits = {0, 0.35f, 0.6f, 0},
+    .split_angle = {0, 12, 18, 0},
+    .split_angle_v = {0, 0, 0, 0},
+    .curve_res = {12, 4, 3, 2},
+    .curve = {0, 20, -10, 0},
+    .curve_back = {0, 0, 0, 0},
+    .curve_v = {40, 30, 15, 10},
+    .down_angle = {90, 130, 45, 45},
+    .down_angle_v = {0, 30, 10, 10},
+    .rotate = {99.5f, 137.5f, -45, -60},
+    .rotate_v = {15, 0, 15, 45},
+    .branches = {0, 75, 16, 10},
+    .old_down_angle = false};
+
+const Sapling kJapaneseMaple{
+    .name = "japanese_maple",
+    .description = "Japanese maple (Acer palmatum), Blender sapling preset japanese_maple.py",
+    .shape = 2.79f,
+    .base_size = 0.4f,
+    .scale = 6,
+    .scale_v = 2,
+    .levels = 4,
+    .ratio = 0.02f,
+    .ratio_power = 1.25f,
+    .root_flare = 1,
+    .scale0 = 1,
+    .scale_v0 = 0.1f,
+    .base_splits = 2,
+    .attract_up = {0, -0.35f, -0.2f, 0},
+    .leaves = -5,
+    .leaf_scale = 0.17f,
+    .leaf_scale_x = 0.2f,
+    .leaf_scale_v = 0,
+    .leaf_down_angle = 45,
+    .leaf_down_angle_v = 10,
+    .leaf_rotate = 137.5f,
+    .leaf_rotate_v = 0,
+    .horz_leaves = true,
+    .prune = false,
+    .prune_ratio = 1,
+    .prune_width = 0.4f,
+    .prune_width_peak = 0.6f,
+    .prune_power_low = 0.001f,
+    .prune_power_high = 0.5f,
+    .length = {1, 0.3f, 0.5f, 0.2f},
+    .length_v = {0, 0, 0, 0},
+    .taper = {1, 1, 1, 1},
+    .seg_splits = {0.25f, 0.4f, 0.5f, 0},
+    .split_angle = {15, 20, 25, 0},
+    .split_angle_v = {5, 5, 0, 0},
+    .curve_res = {16, 5, 3, 1},
+    .curve = {0, -20, -20, 0},
+    .curve_back = {0, 0, 0, 0},
+    .curve_v = {400, 150, 100, 0},
+    .down_angle = {90, 90, 30, 30},
+    .down_angle_v = {0, 90, 15, 10},
+    .rotate = {99.5f, 137.5f, 137.5f, 137.5f},
+    .rotate_v = {15, 0, 0, 0},
+    .branches = {0, 50, 10, 16},
+    .old_down_angle = false};
+
+const Sapling kSmallPine{.name = "small_pine",
+                         .description = "Small pine (Pinus), Blender sapling preset small_pine.py",
+                         .shape = 2.17f,
+                         .base_size = 0.068f,
+                         .scale = 4,
+                         .scale_v = 1,
+                         .levels = 3,
+                         .ratio = 0.02f,
+                         .ratio_power = 1,
+                         .root_flare = 1,
+                         .scale0 = 1,
+                         .scale_v0 = 0.1f,
+                         .base_splits = 0,
+                         .attract_up = {2, 0, 0.5f, 0.5f},
+                         .leaves = 500,
+                         .leaf_scale = 0.2f,
+                         .leaf_scale_x = 0.02f,
+                         .leaf_scale_v = 0.1f,
+                         .leaf_down_angle = 65,
+                         .leaf_down_angle_v = 55,
+                         .leaf_rotate = 137.5f,
+                         .leaf_rotate_v = 30,
+                         .horz_leaves = false,
+                         .prune = false,
+                         .prune_ratio = 1,
+                         .prune_width = 0.4f,
+                         .prune_width_peak = 0.6f,
+                         .prune_power_low = 0.001f,
+                         .prune_power_high = 0.5f,
+                         .length = {1, 0.32f, 0.75f, 0.45f},
+                         .length_v = {0, 0.15f, 0.25f, 0},
+                         .taper = {1, 1, 1, 1},
+                         .seg_splits = {0, 0.3f, 0.4f, 0},
+                         .split_angle = {0, 22, 25, 0},
+                         .split_angle_v = {0, 5, 0, 0},
+                         .curve_res = {8, 5, 3, 1},
+                         .curve = {0, -40, -30, 0},
+                         .curve_back = {0, 0, 0, 0},
+                         .curve_v = {100, 100, 100, 0},
+                         .down_angle = {90, 110, 45, 45},
+                         .down_angle_v = {0, 42, 10, 10},
+                         .rotate = {99.5f, 137.5f, -90, 137.5f},
+                         .rotate_v = {15, 0, 0, 0},
+                         .branches = {0, 36, 7, 10},
+                         .old_down_angle = false};
+
+const Sapling kWhiteBirch{
+    .name = "white_birch",
+    .description = "White birch (Betula papyrifera), Blender sapling preset white_birch.py",
+    .shape = 2.61f,
+    .base_size = 0.35f,
+    .scale = 12,
+    .scale_v = 2,
+    .levels = 3,
+    .ratio = 0.02f,
+    .ratio_power = 1.4f,
+    .root_flare = 1.15f,
+    .scale0 = 1,
+    .scale_v0 = 0.1f,
+    .base_splits = 2,
+    .attract_up = {0, -1, -0.65f, 0},
+    .leaves = 16,
+    .leaf_scale = 0.2f,
+    .leaf_scale_x = 0.5f,
+    .leaf_scale_v = 0.25f,
+    .leaf_down_angle = 45,
+    .leaf_down_angle_v = 10,
+    .leaf_rotate = 137.5f,
+    .leaf_rotate_v = 0,
+    .horz_leaves = true,
+    .prune = false,
+    .prune_ratio = 1,
+    .prune_width = 0.31f,
+    .prune_width_peak = 0.5f,
+    .prune_power_low = 0.001f,
+    .prune_power_high = 0.1f,
+    .length = {1, 0.33f, 0.375f, 0.45f},
+    .length_v = {0.05f, 0.2f, 0.35f, 0},
+    .taper = {1, 1, 1, 1},
+    .seg_splits = {0.35f, 0.35f, 0.35f, 0},
+    .split_angle = {12, 18, 16, 0},
+    .split_angle_v = {2, 2, 0, 0},
+    .curve_res = {10, 8, 3, 1},
+    .curve = {0, -30, -25, 0},
+    .curve_back = {0, -5, 0, 0},
+    .curve_v = {100, 80, 80, 0},
+    .down_angle = {90, 60, 50, 45},
+    .down_angle_v = {0, 25, 30, 10},
+    .rotate = {137.5f, 137.5f, 137.5f, 137.5f},
+    .rotate_v = {0, 0, 0, 0},
+    .branches = {0, 60, 30, 10},
+    .old_down_angle = false};
+
+const Sapling kCallistemon{.name = "callistemon",
+                           .description = "Bottlebrush (Callistemon), Blender sapling preset callistemon.py",
+                           .shape = 7,
+                           .base_size = 0.3f,
+                           .scale = 5,
+                           .scale_v = 2,
+                           .levels = 2,
+                           .ratio = 0.015f,
+                           .ratio_power = 1.2f,
+                           .root_flare = 1,
+                           .scale0 = 1,
+                           .scale_v0 = 0.1f,
+                           .base_splits = 3,
+                           .attract_up = {3.5f, -1.8998f, 0, 0},
+                           .leaves = 150,
+                           .leaf_scale = 0.4f,
+                           .leaf_scale_x = 0.2f,
+                           .leaf_scale_v = 0.15f,
+                           .leaf_down_angle = 30,
+                           .leaf_down_angle_v = -10,
+                           .leaf_rotate = 137.5f,
+                           .leaf_rotate_v = 15,
+                           .horz_leaves = true,
+                           .prune = false,
+                           .prune_ratio = 0.75f,
+                           .prune_width = 0.34f,
+                           .prune_width_peak = 0.5f,
+                           .prune_power_low = 0.001f,
+                           .prune_power_high = 0.5f,
+                           .length = {0.8f, 0.6f, 0.5f, 0.1f},
+                           .length_v = {0, 0.1f, 0, 0},
+                           .taper = {1, 1, 1, 1},
+                           .seg_splits = {0.1f, 0.5f, 0.2f, 0},
+                           .split_angle = {18, 18, 22, 0},
+                           .split_angle_v = {5, 5, 5, 0},
+                           .curve_res = {8, 5, 3, 1},
+                           .curve = {0, -15, 0, 0},
+                           .curve_back = {0, 0, 0, 0},
+                           .curve_v = {20, 50, 75, 0},
+                           .down_angle = {0, 26.21f, 52.56f, 30},
+                           .down_angle_v = {0, 10, 10, 10},
+                           .rotate = {99.5f, 137.5f, 137.5f, 137.5f},
+                           .rotate_v = {15, 0, 0, 0},
+                           .branches = {0, 55, 10, 1},
+                           .old_down_angle = true};
+
+const Sapling kSmallMaple{.name = "small_maple",
+                          .description = "Small maple (Acer), Blender sapling preset small_maple.py",
+                          .shape = 7,
+                          .base_size = 0.28f,
+                          .scale = 8,
+                          .scale_v = 2,
+                          .levels = 3,
+                          .ratio = 0.02f,
+                          .ratio_power = 1.2f,
+                          .root_flare = 1,
+                          .scale0 = 1,
+                          .scale_v0 = 0.2f,
+                          .base_splits = 1,
+                          .attract_up = {-0.5f, -0.7f, 0, 0},
+                          .leaves = 32,
+                          .leaf_scale = 0.18f,
+                          .leaf_scale_x = 0.65f,
+                          .leaf_scale_v = 0.2f,
+                          .leaf_down_angle = 45,
+                          .leaf_down_angle_v = 10,
+                          .leaf_rotate = 137.5f,
+                          .leaf_rotate_v = 0,
+                          .horz_leaves = true,
+                          .prune = false,
+                          .prune_ratio = 1,
+                          .prune_width = 0.4f,
+                          .prune_width_peak = 0.6f,
+                          .prune_power_low = 0.001f,
+                          .prune_power_high = 0.5f,
+                          .length = {1, 0.46f, 0.45f, 0.45f},
+                          .length_v = {0, 0.03f, 0.15f, 0},
+                          .taper = {1, 1, 1, 1},
+                          .seg_splits = {0.45f, 0.5f, 0.8f, 0},
+                          .split_angle = {8, 18, 18, 0},
+                          .split_angle_v = {2, 5, 5, 0},
+                          .curve_res = {8, 5, 3, 1},
+                          .curve = {0, 30, 0, 0},
+                          .curve_back = {0, -30, -20, 0},
+                          .curve_v = {10, 35, 35, 0},
+                          .down_angle = {90, 48, 45, 45},
+                          .down_angle_v = {0, 48, 10, 10},
+                          .rotate = {99.5f, 137.5f, 137.5f, 137.5f},
+                          .rotate_v = {15, 0, 0, 0},
+                          .branches = {0, 110, 18, 10},
+                          .old_down_angle = false};
+
+const Sapling kWillow{
+    .name = "willow",
+    .description =
+        "Willow (Salix): W&P weeping willow values with two levels, Blender sapling preset willow.py",
+    .shape = 3,
+    .base_size = 0.05f,
+    .scale = 15,
+    .scale_v = 5,
+    .levels = 2,
+    .ratio = 0.03f,
+    .ratio_power = 2,
+    .root_flare = 1,
+    .scale0 = 1,
+    .scale_v0 = 0,
+    .base_splits = 2,
+    .attract_up = {-3, -3, -3, -3},
+    .leaves = 15,
+    .leaf_scale = 0.12f,
+    .leaf_scale_x = 0.2f,
+    .leaf_scale_v = 0,
+    .leaf_down_angle = 45,
+    .leaf_down_angle_v = 10,
+    .leaf_rotate = 137.5f,
+    .leaf_rotate_v = 0,
+    .horz_leaves = true,
+    .prune = false,
+    .prune_ratio = 1,
+    .prune_width = 0.4f,
+    .prune_width_peak = 0.6f,
+    .prune_power_low = 0.001f,
+    .prune_power_high = 0.5f,
+    .length = {0.8f, 0.5f, 1.5f, 0.1f},
+    .length_v = {0, 0.1f, 0, 0},
+    .taper = {1, 1, 1, 1},
+    .seg_splits = {0.1f, 0.2f, 0.2f, 0},
+    .split_angle = {3, 30, 45, 0},
+    .split_angle_v = {0, 10, 20, 0},
+    .curve_res = {8, 16, 12, 1},
+    .curve = {0, 40, 0, 0},
+    .curve_back = {20, 80, 0, 0},
+    .curve_v = {120, 90, 0, 0},
+    .down_angle = {0, 20, 30, 20},
+    .down_angle_v = {0, 10, 10, 10},
+    .rotate = {0, -120, -120, 140},
+    .rotate_v = {0, 30, 30, 0},
+    .branches = {0, 25, 10, 300},
+    .old_down_angle = false};
+
+// Values outside a parameter's range are clamped to it (only sapling presets have such values).
+Preset to_preset(const char* name, const char* description, TreeParams t) {
+  Preset preset{name, description, {}};
+  visit(t, [&](const char* key, double lo, double hi, const char*, float& v) {
+    preset.values[key] = std::clamp(static_cast<double>(v), lo, hi);
+  });
+  return preset;
+}
 Preset to_preset(const WeberPenn& w, const std::function<void(TreeParams&)>& adjust = {}) {
   TreeParams t = from_weber_penn(w);
   if (adjust) adjust(t);
-  Preset preset{w.name, w.description, {}};
-  visit(t, [&](const char* name, double, double, const char*, float& v) { preset.values[name] = v; });
-  return preset;
+  return to_preset(w.name, w.description, t);
+}
+Preset to_preset(const Sapling& s) {
+  return to_preset(s.name, s.description, from_sapling(s));
 }
 
 }  // namespace
@@ -421,6 +833,9 @@ const std::vector<Preset>& tree_presets() {
       t.leaf_rotate = 180;
       t.leaf_rotate_v = 0;
     }));
+    for (const Sapling* s :
+         {&kDouglasFir, &kJapaneseMaple, &kSmallPine, &kWhiteBirch, &kCallistemon, &kSmallMaple, &kWillow})
+      out.push_back(to_preset(*s));
     return out;
   }();
   return presets;
