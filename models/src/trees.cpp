@@ -517,6 +517,7 @@ class Trees : public ProceduralModel {
   }
   const ParamSpec& spec() const override { return tree_spec(); }
   const std::vector<Preset>& presets() const override { return tree_presets(); }
+  const DesignPrior& design_prior() const override { return tree_design_prior(); }
   Mesh generate(const Params& raw) const override;
 };
 

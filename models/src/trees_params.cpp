@@ -5,7 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <string>
+#include <string_view>
+
+#include "procspace/models/error.hpp"
 
 namespace procspace::trees {
 namespace {
@@ -791,6 +795,105 @@ Preset to_preset(const Sapling& s) {
   return to_preset(s.name, s.description, from_sapling(s));
 }
 
+// The design prior (issue 12). Leaf area over the crown's, about leaves.count x (leaves.scale /
+// tree.scale)^2, decides between a bare tree and a leaf blob, so both sizes are log-uniform over narrow
+// ranges; counts lean to integers in the species' ranges, bends are moderate, and optional parts (base
+// splits, lobes, clones, pruning, leaves) are absent with the given probability. Free draws then show trunk,
+// branches and leaves.
+using Kind = ParamPrior::Kind;
+constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+struct PriorEntry {
+  std::string_view name;
+  Kind kind;
+  double lo, hi;                // kNone: the parameter's range
+  double absent, absent_value;  // absent_value kNone: the minimum
+};
+constexpr PriorEntry kPriors[] = {
+    {"tree.base_size", Kind::kUniform, 0.05, 0.6, 0, kNone},
+    {"tree.scale", Kind::kLogUniform, 8, 16, 0, kNone},
+    {"tree.scale_v", Kind::kUniform, 0, 2, 0, kNone},
+    {"tree.z_scale", Kind::kUniform, 0.8, 1.25, 0, kNone},
+    {"tree.z_scale_v", Kind::kUniform, 0, 0.1, 0, kNone},
+    {"tree.ratio", Kind::kLogUniform, 0.01, 0.035, 0, kNone},
+    {"tree.ratio_power", Kind::kUniform, 1, 2, 0, kNone},
+    {"tree.flare", Kind::kUniform, 0, 1.2, 0, kNone},
+    {"tree.lobes", Kind::kCount, 2, 9, 0, kNone},
+    {"tree.lobe_depth", Kind::kUniform, 0.02, 0.12, 0.5, kNone},
+    {"tree.attraction_up", Kind::kUniform, -3, 1.5, 0, kNone},
+    {"tree.levels", Kind::kCount, 2, 4, 0, kNone},  // rounded: 2, 3, 4 in 25%, 50%, 25%
+    {"trunk.base_splits", Kind::kCount, 1, 3, 0.65, kNone},
+    {"trunk.scale", Kind::kUniform, 0.7, 1.5, 0, kNone},
+    {"trunk.scale_v", Kind::kUniform, 0, 0.3, 0, kNone},
+    {"leaves.count", Kind::kLogUniform, 20, 100, 0.03, kNone},
+    {"leaves.scale", Kind::kLogUniform, 0.08, 0.2, 0, kNone},
+    {"leaves.scale_x", Kind::kUniform, 0.35, 1, 0, kNone},
+    {"leaves.down_angle", Kind::kUniform, 20, 80, 0, kNone},
+    {"leaves.down_angle_v", Kind::kUniform, 0, 30, 0, kNone},
+    {"leaves.rotate_v", Kind::kUniform, 0, 40, 0, kNone},
+    {"leaves.petiole", Kind::kUniform, 0, 0.3, 0, kNone},
+    {"leaves.scale_v", Kind::kUniform, 0, 0.3, 0, kNone},
+    {"prune.ratio", Kind::kUniform, 0.3, 1, 0.75, kNone},
+    {"prune.width", Kind::kUniform, 0.3, 1, 0, kNone},
+    {"level0.length", Kind::kUniform, 0.6, 1.2, 0, kNone},
+    {"level0.length_v", Kind::kUniform, 0, 0.1, 0, kNone},
+    {"level0.taper", Kind::kUniform, 0.8, 1, 0, kNone},
+    {"level0.seg_splits", Kind::kUniform, 0.05, 0.4, 0.6, kNone},
+    {"level0.split_angle", Kind::kUniform, 0, 40, 0, kNone},
+    {"level0.split_angle_v", Kind::kUniform, 0, 15, 0, kNone},
+    {"level0.curve_res", Kind::kCount, 3, 12, 0, kNone},
+    {"level0.curve", Kind::kUniform, -20, 20, 0, kNone},
+    {"level0.curve_back", Kind::kUniform, -20, 20, 0.6, 0},
+    {"level0.curve_v", Kind::kUniform, 0, 40, 0, kNone},
+    {"level1.length", Kind::kUniform, 0.15, 0.8, 0, kNone},
+    {"level1.length_v", Kind::kUniform, 0, 0.2, 0, kNone},
+    {"level1.taper", Kind::kUniform, 0.8, 1, 0, kNone},
+    {"level1.seg_splits", Kind::kUniform, 0.05, 0.5, 0.5, kNone},
+    {"level1.split_angle", Kind::kUniform, 0, 40, 0, kNone},
+    {"level1.split_angle_v", Kind::kUniform, 0, 20, 0, kNone},
+    {"level1.curve_res", Kind::kCount, 3, 12, 0, kNone},
+    {"level1.curve", Kind::kUniform, -60, 60, 0, kNone},
+    {"level1.curve_back", Kind::kUniform, -60, 60, 0.6, 0},
+    {"level1.curve_v", Kind::kUniform, 0, 80, 0, kNone},
+    {"level1.branches", Kind::kCount, 10, 60, 0, kNone},
+    {"level1.down_angle", Kind::kUniform, 20, 110, 0, kNone},
+    {"level1.down_angle_v", Kind::kUniform, 0, 40, 0, kNone},
+    {"level1.down_angle_slope", Kind::kUniform, -60, 10, 0, kNone},
+    {"level1.rotate_alternate", Kind::kUniform, 0, 1, 0.7, kNone},
+    {"level1.rotate_v", Kind::kUniform, 0, 30, 0, kNone},
+    {"level2.length", Kind::kUniform, 0.15, 0.8, 0, kNone},
+    {"level2.length_v", Kind::kUniform, 0, 0.2, 0, kNone},
+    {"level2.taper", Kind::kUniform, 0.8, 1, 0, kNone},
+    {"level2.seg_splits", Kind::kUniform, 0.05, 0.5, 0.6, kNone},
+    {"level2.split_angle", Kind::kUniform, 0, 40, 0, kNone},
+    {"level2.split_angle_v", Kind::kUniform, 0, 20, 0, kNone},
+    {"level2.curve_res", Kind::kCount, 2, 10, 0, kNone},
+    {"level2.curve", Kind::kUniform, -60, 60, 0, kNone},
+    {"level2.curve_back", Kind::kUniform, -60, 60, 0.6, 0},
+    {"level2.curve_v", Kind::kUniform, 0, 100, 0, kNone},
+    {"level2.branches", Kind::kCount, 5, 35, 0, kNone},
+    {"level2.down_angle", Kind::kUniform, 20, 80, 0, kNone},
+    {"level2.down_angle_v", Kind::kUniform, 0, 30, 0, kNone},
+    {"level2.down_angle_slope", Kind::kUniform, -30, 10, 0, kNone},
+    {"level2.rotate_alternate", Kind::kUniform, 0, 1, 0.7, kNone},
+    {"level2.rotate_v", Kind::kUniform, 0, 30, 0, kNone},
+    {"level3.length", Kind::kUniform, 0.1, 0.5, 0, kNone},
+    {"level3.length_v", Kind::kUniform, 0, 0.2, 0, kNone},
+    {"level3.taper", Kind::kUniform, 0.8, 1, 0, kNone},
+    {"level3.seg_splits", Kind::kUniform, 0.05, 0.3, 0.8, kNone},
+    {"level3.split_angle", Kind::kUniform, 0, 40, 0, kNone},
+    {"level3.split_angle_v", Kind::kUniform, 0, 20, 0, kNone},
+    {"level3.curve_res", Kind::kCount, 1, 5, 0, kNone},
+    {"level3.curve", Kind::kUniform, -40, 40, 0, kNone},
+    {"level3.curve_back", Kind::kUniform, -40, 40, 0.7, 0},
+    {"level3.curve_v", Kind::kUniform, 0, 60, 0, kNone},
+    {"level3.branches", Kind::kCount, 3, 20, 0, kNone},
+    {"level3.down_angle", Kind::kUniform, 20, 80, 0, kNone},
+    {"level3.down_angle_v", Kind::kUniform, 0, 30, 0, kNone},
+    {"level3.down_angle_slope", Kind::kUniform, -30, 10, 0, kNone},
+    {"level3.rotate_alternate", Kind::kUniform, 0, 1, 0.7, kNone},
+    {"level3.rotate_v", Kind::kUniform, 0, 30, 0, kNone},
+};
+
 }  // namespace
 
 const ParamSpec& tree_spec() {
@@ -800,6 +903,12 @@ const ParamSpec& tree_spec() {
     visit(aspen, [&](const char* name, double lo, double hi, const char* desc, float& v) {
       params.push_back({name, lo, hi, static_cast<double>(v), desc});
     });
+    for (const PriorEntry& q : kPriors) {
+      const auto it =
+          std::find_if(params.begin(), params.end(), [&](const Param& p) { return p.name == q.name; });
+      if (it == params.end()) throw ParamError(fmt::format("trees prior: unknown parameter '{}'", q.name));
+      it->prior = {q.kind, q.lo, q.hi, q.absent, q.absent_value};
+    }
     return ParamSpec(std::move(params));
   }();
   return spec;
@@ -810,6 +919,13 @@ TreeParams unpack(const Params& raw) {
   size_t i = 0;
   visit(p, [&](const char*, double, double, const char*, float& v) { v = static_cast<float>(raw.at(i++)); });
   return p;
+}
+
+// Most draws start from the species; jitter 0.03 left 1.7% more of those bare (leaf area < 1% of the crown's,
+// 3000 draws) than 0.02.
+const DesignPrior& tree_design_prior() {
+  static const DesignPrior prior{.preset_weight = 0.6, .blend = 0.5, .redraw = 0.15, .jitter = 0.02};
+  return prior;
 }
 
 const std::vector<Preset>& tree_presets() {

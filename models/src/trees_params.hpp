@@ -37,5 +37,7 @@ const ParamSpec& tree_spec();
 TreeParams unpack(const Params& raw);
 // Weber & Penn's published species mapped onto the continuous parameters.
 const std::vector<Preset>& tree_presets();
+// Species mixture and its weights (the per-parameter priors are in tree_spec()).
+const DesignPrior& tree_design_prior();
 
 }  // namespace procspace::trees
