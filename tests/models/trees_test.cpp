@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -144,8 +145,10 @@ TEST(Trees, SpecHasAboutOneHundredValidParameters) {
 }
 
 TEST(Trees, SpeciesPresetsGenerateValidUprightTrees) {
+  EXPECT_EQ(trees().presets().size(), 12u);
   for (const char* name :
-       {"quaking_aspen", "black_tupelo", "weeping_willow", "california_black_oak", "palm"}) {
+       {"quaking_aspen", "black_tupelo", "weeping_willow", "california_black_oak", "palm", "douglas_fir",
+        "japanese_maple", "small_pine", "white_birch", "callistemon", "small_maple", "willow"}) {
     SCOPED_TRACE(name);
     const Params p = trees().preset(name);
     EXPECT_NO_THROW(trees().spec().validate(p));
@@ -159,7 +162,110 @@ TEST(Trees, SpeciesPresetsGenerateValidUprightTrees) {
     const auto [lo, hi] = mesh.bounds();
     EXPECT_GT(hi.y(), 3.0f);
     EXPECT_GT(hi.y(), -lo.y() * 3.0f);
-    EXPECT_LE(mesh.triangle_count(), 40000u);  // stem and leaf budgets: tens of thousands at most
+    EXPECT_LE(mesh.triangle_count(), 50000u);  // stem and leaf budgets: at most 49.3k (douglas_fir)
+  }
+}
+
+// Blender sapling's keys mapped onto ours (trees_params.cpp, from_sapling), on douglas_fir.py.
+TEST(Trees, SaplingPresetsMapTheirKeys) {
+  const ParamSpec& spec = trees().spec();
+  const Params fir = trees().preset("douglas_fir");
+  const auto at = [&](const char* name) { return fir[spec.index_of(name)]; };
+  EXPECT_DOUBLE_EQ(at("tree.scale"), 25.0);    // 35, clamped to the range
+  EXPECT_DOUBLE_EQ(at("tree.scale_v"), 10.0);  // 15, clamped
+  // downAngle 130, downAngleV 30 (slope mode): W&P's (130 - 5/8 30, -5/8 30).
+  EXPECT_NEAR(at("level1.down_angle"), 111.25, 1e-4);
+  EXPECT_NEAR(at("level1.down_angle_slope"), -18.75, 1e-4);
+  EXPECT_NEAR(at("level2.rotate_alternate"), 0.5, 1e-6);          // rotate -45: +-45, 90 degrees apart
+  EXPECT_NEAR(at("level3.rotate_alternate"), 120.0 / 180, 1e-6);  // rotate -60
+  EXPECT_NEAR(at("level0.curve_v"), 8.0, 1e-5);                   // curveV 40 / 5
+  EXPECT_NEAR(at("tree.attraction_up"), 0.2, 1e-6);               // mean of levels 2, 3: 0.25, 0.15
+  EXPECT_NEAR(at("tree.flare"), 0.3, 1e-6);                       // rootFlare 1.3
+  EXPECT_NEAR(at("leaves.down_angle"), 40.0, 1e-5);               // 45 sloping by 10: 35 .. 45
+  EXPECT_NEAR(at("leaves.down_angle_v"), 5.0, 1e-5);
+  EXPECT_DOUBLE_EQ(at("prune.ratio"), 0.0);  // prune off in every sapling preset
+  // W&P presets keep their shipped values (nRotate -120 alternates by 120 degrees, as before).
+  const Params willow = trees().preset("weeping_willow");
+  EXPECT_NEAR(willow[spec.index_of("level1.rotate_alternate")], 120.0 / 180, 1e-6);
+}
+
+// Draws from the design prior: reproducible, inside the ranges, and the uniform draws as before the prior
+// (std::mt19937_64, one (x >> 11) 2^-53 per parameter, denormalized).
+TEST(Trees, PriorDrawsAreDeterministicAndInRange) {
+  const ParamSpec& spec = trees().spec();
+  for (uint64_t seed = 0; seed < 1000; ++seed) {
+    const Params p = trees().random(seed, Prior::kDesign);
+    ASSERT_EQ(p, trees().random(seed, Prior::kDesign)) << seed;
+    ASSERT_NO_THROW(spec.validate(p)) << seed;
+    std::mt19937_64 rng(seed);
+    std::vector<double> unit(spec.size());
+    for (double& u : unit) u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    ASSERT_EQ(trees().random(seed, Prior::kUniform), spec.denormalize(unit)) << seed;
+  }
+}
+
+// Leaf area (one side) over the crown's bounding width x height: 0.01 .. 2 for the species but callistemon
+// (7.5, a bush of long leaves); above kLeafBlob the leaves hide trunk and branches (a leaf blob).
+double leaf_coverage(const Mesh& m) {
+  double leaf = 0;
+  for (size_t i = 0; i < m.triangle_count(); ++i) {
+    if (m.parts[i] != Part::kLeaf) continue;
+    const Eigen::Vector3i& t = m.triangles[i];
+    const Eigen::Vector3f& a = m.positions[t[0]];
+    leaf += 0.25 * (m.positions[t[1]] - a).cross(m.positions[t[2]] - a).norm();  // half: leaves are two-sided
+  }
+  const auto [lo, hi] = m.bounds();
+  const double width = std::max(hi.x() - lo.x(), hi.z() - lo.z()), height = hi.y() - lo.y();
+  return leaf / std::max(width * height, 1e-9);
+}
+constexpr double kLeafBlob = 4.0;
+
+// Trees with its own mixture weight, to look at the free draws alone.
+class TreesWithPresetWeight : public ProceduralModel {
+ public:
+  explicit TreesWithPresetWeight(double weight) : prior_(trees().design_prior()) {
+    prior_.preset_weight = weight;
+  }
+  std::string name() const override { return trees().name(); }
+  std::string description() const override { return trees().description(); }
+  const ParamSpec& spec() const override { return trees().spec(); }
+  const std::vector<Preset>& presets() const override { return trees().presets(); }
+  Mesh generate(const Params& raw) const override { return trees().generate(raw); }
+  const DesignPrior& design_prior() const override { return prior_; }
+
+ private:
+  DesignPrior prior_;
+};
+
+struct LeafStats {
+  int blobs = 0;  // coverage above kLeafBlob
+  double median = 0;
+};
+LeafStats leaf_stats(const ProceduralModel& m, Prior prior) {
+  std::vector<double> coverage;
+  for (uint64_t seed = 0; seed < 200; ++seed)
+    coverage.push_back(leaf_coverage(m.generate(m.random(seed, prior))));
+  LeafStats s;
+  for (double c : coverage) s.blobs += c > kLeafBlob;
+  std::nth_element(coverage.begin(), coverage.begin() + 100, coverage.end());
+  s.median = coverage[100];
+  return s;
+}
+
+// Issue 12: uniform trees are mostly leaf blobs, design-prior trees show their branches. Measured over seeds
+// 0..199: uniform 95 blobs, median coverage 3.5; design prior 11 blobs (callistemon and blends of small trees
+// with large leaves), median 0.42; its free draws alone 2 blobs, median 0.34.
+TEST(Trees, DesignPriorDrawsFewLeafBlobs) {
+  const LeafStats uniform = leaf_stats(trees(), Prior::kUniform);
+  const LeafStats design = leaf_stats(trees(), Prior::kDesign);
+  const LeafStats free = leaf_stats(TreesWithPresetWeight(0.0), Prior::kDesign);
+  EXPECT_GT(uniform.blobs, 60);  // the bounds below fail on the uniform prior
+  EXPECT_GT(uniform.median, 2.0);
+  EXPECT_LE(design.blobs, 20);
+  EXPECT_LE(free.blobs, 6);
+  for (double median : {design.median, free.median}) {
+    EXPECT_GT(median, 0.1);  // leaves still show
+    EXPECT_LT(median, 1.0);
   }
 }
 
