@@ -20,6 +20,7 @@
 #include "procspace/features/renderer.hpp"
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
+#include "procspace/models/json_read.hpp"
 #include "procspace/models/mesh_io.hpp"
 #include "procspace/models/params_io.hpp"
 #include "procspace/sampling/dataset.hpp"
@@ -401,11 +402,7 @@ struct StageReport {
 };
 
 nlohmann::json read_json_file(const std::string& path) {
-  try {
-    return nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw FormatError(fmt::format("{}: {}", path, e.what()));
-  }
+  return parse_json(read_file(path), path);
 }
 
 // sampling/'s sample_dataset as `procspace sample` runs it, checking Ctrl-C between chunks.
