@@ -27,6 +27,7 @@
 #include "procspace/train/autoencoder.hpp"
 #include "procspace/train/dissimilarity.hpp"
 #include "procspace/train/evaluation.hpp"
+#include "procspace/train/latent_quality.hpp"
 #include "procspace/train/latent_sheet.hpp"
 #include "procspace/train/plot.hpp"
 
@@ -191,19 +192,7 @@ void run_encode(const std::string& bundle_dir, const std::string& params_path) {
   if (named.model != b.model)
     throw Error(
         fmt::format("'{}' holds '{}' params, the bundle is for '{}'", params_path, named.model, b.model));
-  const ProceduralModel& m = model(b.model);
-  const std::vector<double> unit = m.spec().normalize(named.values);
-  RowMatrixF p(1, Eigen::Index(unit.size()));
-  for (size_t j = 0; j < unit.size(); ++j) p(0, Eigen::Index(j)) = static_cast<float>(unit[j]);
-  RowMatrixF f;
-  if (b.architecture.feature_dim > 0) {
-    // The features are computed as the training dataset's were (the bundle's feature source).
-    const auto extractor = make_feature_extractor(b.model, feature_options_for_encode(b));
-    check_feature_layout(b, extractor->layout());
-    const std::vector<float> features = extractor->extract(m.generate(named.values));
-    f = Eigen::Map<const RowMatrixF>(features.data(), 1, Eigen::Index(features.size()));
-  }
-  const RowMatrixF z = encode(b, p, f);
+  const RowMatrixF z = encode_shapes(b, {named.values});
   std::vector<float> values(z.data(), z.data() + z.size());
   fmt::print("{}\n", fmt::join(values, ","));
 }
@@ -237,24 +226,107 @@ void run_cv(const TrainArgs& a, int folds, const std::string& json_path) {
 struct EvalArgs {
   std::string bundle, baseline, densities = "3,4,5", json, plot;
   int threads = 1;
+  int grid = 10, yardstick = 200;  // latent quality: grid points per axis, uniform shapes in the unit
+  std::string reach_sheet;         // PNG: each preset, its round trip, its nearest grid shape
 };
+
+nlohmann::json to_json(const LatentQuality& q) {
+  nlohmann::json presets = nlohmann::json::array();
+  for (const PresetQuality& p : q.presets)
+    presets.push_back({{"preset", p.preset},
+                       {"unit", p.unit},
+                       {"round_trip", p.round_trip},
+                       {"reach", p.reach},
+                       {"code", p.code},
+                       {"nearest", p.nearest},
+                       {"nearest_code", p.nearest_code}});
+  return {{"grid_shapes", q.grid_shapes},           {"presets", presets},
+          {"mean_round_trip", q.mean_round_trip()}, {"max_round_trip", q.max_round_trip()},
+          {"mean_reach", q.mean_reach()},           {"max_reach", q.max_reach()},
+          {"grid_variety", q.grid_variety},         {"prior_variety", q.prior_variety},
+          {"variety_ratio", q.variety_ratio()}};
+}
+
+// Issue 12: round trip and reach per preset, variety of the grid, for each bundle; prints the table and
+// writes the reach sheet of the first bundle (with the baseline's rows under it).
+nlohmann::json latent_quality_and_print(const std::vector<std::pair<std::string, const Bundle*>>& bundles,
+                                        const FeatureOptions& features, const EvalArgs& a) {
+  LatentQualityOptions o;
+  o.features = features, o.grid = a.grid, o.yardstick = a.yardstick, o.threads = a.threads;
+  o.prior_draws = a.yardstick;
+  o.validate();
+  const LatentQualityProgress progress = [](const std::string& stage, size_t done, size_t total) {
+    check_cancel("eval");
+    fmt::print(stderr, "\rlatent quality: {} {}/{}   ", stage, done, total);
+    if (done == total) fmt::print(stderr, "\n");
+  };
+  const LatentQualityReference reference =
+      latent_quality_reference(bundles.front().second->model, o, progress);
+  std::vector<LatentQuality> q;
+  for (const auto& [name, b] : bundles) q.push_back(latent_quality(*b, reference, o, progress));
+
+  fmt::print(
+      "latent-space quality: {}^{} grid; round trip and reach in units of the median distance from the "
+      "preset to {} uniform shapes\n",
+      a.grid, bundles.front().second->architecture.code, a.yardstick);
+  std::string header = fmt::format("{:<16}", "preset");
+  for (const auto& [name, b] : bundles)
+    header += fmt::format(" {:>14} {:>10}", name + " trip", name + " reach");
+  fmt::print("{}\n", header);
+  for (size_t i = 0; i < reference.preset_names.size(); ++i) {
+    std::string line = fmt::format("{:<16}", reference.preset_names[i]);
+    for (const LatentQuality& r : q)
+      line += fmt::format(" {:>14.3f} {:>10.3f}", r.presets[i].round_trip, r.presets[i].reach);
+    fmt::print("{}\n", line);
+  }
+  std::string mean = fmt::format("{:<16}", "mean"), worst = fmt::format("{:<16}", "max"),
+              variety = fmt::format("{:<16}", "variety");
+  for (const LatentQuality& r : q) {
+    mean += fmt::format(" {:>14.3f} {:>10.3f}", r.mean_round_trip(), r.mean_reach());
+    worst += fmt::format(" {:>14.3f} {:>10.3f}", r.max_round_trip(), r.max_reach());
+    variety += fmt::format(" {:>25}", fmt::format("{:.3f} ({:.3f} / {:.3f})", r.variety_ratio(),
+                                                  r.grid_variety, r.prior_variety));
+  }
+  fmt::print("{}\n{}\n{}  (grid / prior draws)\n", mean, worst, variety);
+
+  nlohmann::json out{{"grid", a.grid},
+                     {"yardstick", a.yardstick},
+                     {"prior_draws", o.prior_draws},
+                     {"distance", "chi-square of the features (FeatureExtractor::distance)"},
+                     {"round_trip", "d(preset, decode(encode(preset))) / median d(preset, uniform shape)"},
+                     {"reach", "min over grid shapes d(preset, shape) / median d(preset, uniform shape)"},
+                     {"variety", "median pairwise d of the grid shapes / that of the prior's draws"}};
+  for (size_t k = 0; k < bundles.size(); ++k) out[bundles[k].first] = to_json(q[k]);
+
+  if (!a.reach_sheet.empty()) {
+    auto renderer = make_offscreen_renderer();
+    std::vector<Image> sheets;
+    for (size_t k = 0; k < bundles.size(); ++k)
+      sheets.push_back(render_reach_sheet(*bundles[k].second, q[k], 128, *renderer));
+    write_png(concatenate_images(sheets, true), a.reach_sheet);
+    fmt::print("wrote {} (per preset: the preset, its round trip, its nearest grid shape{})\n", a.reach_sheet,
+               bundles.size() > 1 ? "; ours above the baseline" : "");
+  }
+  return out;
+}
 
 // eq. 7 and Figure 6: D of the bundle and of the params-only baseline per density, D_N = D / D_baseline;
 // also the grid's shape variety (spread) and D per neighbour pair relative to it, which eq. 7 leaves out.
-nlohmann::json eval_and_write(const Bundle& ours, const Bundle& base, const EvalArgs& a) {
-  if (ours.model != base.model)
-    throw Error(fmt::format("bundles are for '{}' and '{}'", ours.model, base.model));
+// Without a baseline only the latent quality of `ours` is measured.
+nlohmann::json eval_and_write(const Bundle& ours, const Bundle* base, const EvalArgs& a) {
+  if (base && ours.model != base->model)
+    throw Error(fmt::format("bundles are for '{}' and '{}'", ours.model, base->model));
   // eq. 7 compares both spaces with the features ours was trained on.
   const FeatureOptions features =
       ours.architecture.feature_dim > 0 ? feature_options_for_encode(ours) : FeatureOptions{};
   nlohmann::json rows = nlohmann::json::array();
   Series dn{"D_N (eq. 7)", {}, {}, {200, 40, 40}};
   Series rn{"D_N at equal variety", {}, {}, {40, 80, 200}};
-  for (const float density : parse_floats(a.densities, "--densities")) {
+  for (const float density : base ? parse_floats(a.densities, "--densities") : std::vector<float>{}) {
     check_cancel("eval");
     const int n = static_cast<int>(density);
     const DissimilarityResult d = cumulative_dissimilarity(ours, features, n, a.threads);
-    const DissimilarityResult b = cumulative_dissimilarity(base, features, n, a.threads);
+    const DissimilarityResult b = cumulative_dissimilarity(*base, features, n, a.threads);
     const double ratio = b.d > 0 ? d.d / b.d : 0.0;
     const double relative = b.relative() > 0 ? d.relative() / b.relative() : 0.0;
     fmt::print(
@@ -274,14 +346,17 @@ nlohmann::json eval_and_write(const Bundle& ours, const Bundle& base, const Eval
     dn.x.push_back(n), dn.y.push_back(ratio);
     rn.x.push_back(n), rn.y.push_back(relative);
   }
-  const nlohmann::json out{
+  std::vector<std::pair<std::string, const Bundle*>> bundles{{"ours", &ours}};
+  if (base) bundles.emplace_back("baseline", base);
+  nlohmann::json out{
       {"bundle", a.bundle},
       {"baseline", a.baseline},
       {"equation", "D = sum_i sum_{j in N_i} |f_i - f_j|"},
       {"relative", "D / (number of neighbour terms) / (mean |f_i - f_j| over all pairs of grid shapes)"},
-      {"densities", rows}};
+      {"densities", rows},
+      {"latent_quality", latent_quality_and_print(bundles, features, a)}};
   if (!a.json.empty()) write_file_atomically(a.json, out.dump(2) + "\n");
-  if (!a.plot.empty())
+  if (!a.plot.empty() && base)
     write_png(plot_lines({dn, rn}, {640, 400, false, false, "D_N vs sampling density (1 = baseline)"}),
               a.plot);
   return out;
@@ -289,7 +364,10 @@ nlohmann::json eval_and_write(const Bundle& ours, const Bundle& base, const Eval
 
 void run_eval(const EvalArgs& a) {
   const CancelScope cancel;
-  eval_and_write(read_bundle(a.bundle), read_bundle(a.baseline), a);
+  const Bundle ours = read_bundle(a.bundle);
+  if (a.baseline.empty()) return void(eval_and_write(ours, nullptr, a));
+  const Bundle base = read_bundle(a.baseline);
+  eval_and_write(ours, &base, a);
 }
 
 struct GridArgs {
@@ -366,6 +444,7 @@ struct PipelineArgs {
   size_t target = 400, max_iter = 12;  // as procspace sample
   uint64_t seed = 1;
   int threads = 2, epochs = 200, search_epochs = 60, folds = 10, cv_epochs = 60, grid_count = 6, tile = 128;
+  int latent_grid = 10, yardstick = 200;  // eval's latent quality
   std::string densities = "3,4,5,6";
 };
 
@@ -464,7 +543,10 @@ void run_pipeline(const PipelineArgs& a) {
   };
   TrainArgs train;
   train.epochs = a.epochs, train.search_epochs = a.search_epochs, train.threads = 1, train.seed = a.seed;
-  EvalArgs eval{bundle_dir, baseline_dir, a.densities, eval_json, png("dn.png"), a.threads};
+  EvalArgs eval;
+  eval.bundle = bundle_dir, eval.baseline = baseline_dir, eval.densities = a.densities, eval.json = eval_json;
+  eval.plot = png("dn.png"), eval.reach_sheet = png("reach.png"), eval.threads = a.threads;
+  eval.grid = a.latent_grid, eval.yardstick = a.yardstick;
   const std::vector<double> figure10_direction{std::sqrt(.25), std::sqrt(.40), std::sqrt(.35)};
 
   std::vector<Stage> stages;
@@ -546,30 +628,33 @@ void run_pipeline(const PipelineArgs& a) {
                         line += fmt::format("{} {:.3f}  ", to_string(mode), v);
                       return line;
                     }});
-  stages.push_back({"eval",
-                    fmt::format("densities={}", a.densities),
-                    {"bundle", "baseline"},
-                    [&] {
-                      const nlohmann::json j = read_json_file(eval_json);
-                      std::vector<int> got;
-                      for (const auto& row : j.at("densities")) got.push_back(row.at("density").get<int>());
-                      std::vector<int> want;
-                      for (float d : parse_floats(a.densities, "--densities"))
-                        want.push_back(static_cast<int>(d));
-                      if (got != want) throw FormatError(fmt::format("{}: other densities", eval_json));
-                      read_png(png("dn.png"));
-                    },
-                    [&] {
-                      const nlohmann::json j = eval_and_write(read_bundle(bundle_dir, hash),
-                                                              read_bundle(baseline_dir, hash), eval);
-                      std::string line = "D_N";
-                      for (const auto& row : j.at("densities"))
-                        line += fmt::format(" {:.2f}", row.at("D_N").get<double>());
-                      line += "; at equal variety";
-                      for (const auto& row : j.at("densities"))
-                        line += fmt::format(" {:.2f}", row.at("D_N_relative").get<double>());
-                      return line;
-                    }});
+  stages.push_back(
+      {"eval",
+       fmt::format("densities={} latent_grid={} yardstick={}", a.densities, eval.grid, eval.yardstick),
+       {"bundle", "baseline"},
+       [&] {
+         const nlohmann::json j = read_json_file(eval_json);
+         std::vector<int> got;
+         for (const auto& row : j.at("densities")) got.push_back(row.at("density").get<int>());
+         std::vector<int> want;
+         for (float d : parse_floats(a.densities, "--densities")) want.push_back(static_cast<int>(d));
+         if (got != want) throw FormatError(fmt::format("{}: other densities", eval_json));
+         if (!j.contains("latent_quality"))
+           throw FormatError(fmt::format("{}: no latent_quality", eval_json));
+         read_png(png("dn.png"));
+         read_png(png("reach.png"));
+       },
+       [&] {
+         const Bundle base = read_bundle(baseline_dir, hash);
+         const nlohmann::json j = eval_and_write(read_bundle(bundle_dir, hash), &base, eval);
+         std::string line = "D_N";
+         for (const auto& row : j.at("densities"))
+           line += fmt::format(" {:.2f}", row.at("D_N").get<double>());
+         line += "; at equal variety";
+         for (const auto& row : j.at("densities"))
+           line += fmt::format(" {:.2f}", row.at("D_N_relative").get<double>());
+         return line;
+       }});
   stages.push_back({"grids",
                     fmt::format("count={} tile={}", a.grid_count, a.tile),
                     {"bundle", "baseline"},
@@ -695,15 +780,26 @@ void add_train_commands(CLI::App& app) {
   add_training_options(cv);
 
   auto eval_args = std::make_shared<EvalArgs>();
-  CLI::App* eval =
-      add_command(app, "eval", "cumulative dissimilarity D_N against a params-only baseline (eq. 7)",
-                  [eval_args] { run_eval(*eval_args); });
+  CLI::App* eval = add_command(
+      app, "eval",
+      "cumulative dissimilarity D_N against a params-only baseline (eq. 7) and latent-space quality "
+      "(preset round trip and reach, grid variety)",
+      [eval_args] { run_eval(*eval_args); });
   eval->add_option("bundle", eval_args->bundle, "bundle folder (params+features)")->required();
-  eval->add_option("--baseline", eval_args->baseline, "baseline bundle folder (params only)")->required();
+  eval->add_option("--baseline", eval_args->baseline,
+                   "baseline bundle folder (params only); without it only the latent quality of the bundle");
   eval->add_option("--densities", eval_args->densities, "grid points per latent axis, e.g. 3,4,5");
   eval->add_option("--json", eval_args->json, "output JSON");
   eval->add_option("--plot", eval_args->plot, "output PNG of D_N against density");
   eval->add_option("--threads", eval_args->threads, "feature extraction workers");
+  eval->add_option("--grid", eval_args->grid, "latent quality: grid points per latent axis")
+      ->capture_default_str();
+  eval->add_option("--yardstick", eval_args->yardstick,
+                   "latent quality: uniform random shapes whose median distance to a preset is the unit (and "
+                   "prior draws the grid's variety is compared with)")
+      ->capture_default_str();
+  eval->add_option("--reach-sheet", eval_args->reach_sheet,
+                   "output PNG: per preset the preset, its round trip and its nearest grid shape");
 
   auto grid_args = std::make_shared<GridArgs>();
   CLI::App* grid = add_command(app, "grid",
@@ -736,6 +832,11 @@ void add_train_commands(CLI::App& app) {
   pipeline->add_option("--folds", pipe->folds, "cross-validation folds")->capture_default_str();
   pipeline->add_option("--cv-epochs", pipe->cv_epochs, "fine-tuning epochs per fold")->capture_default_str();
   pipeline->add_option("--densities", pipe->densities, "eq. 7 grid densities")->capture_default_str();
+  pipeline
+      ->add_option("--latent-grid", pipe->latent_grid, "eval's latent quality: grid points per latent axis")
+      ->capture_default_str();
+  pipeline->add_option("--yardstick", pipe->yardstick, "eval's latent quality: uniform shapes in the unit")
+      ->capture_default_str();
   pipeline->add_option("--grid-count", pipe->grid_count, "shapes per slice axis (twice as many on the line)")
       ->capture_default_str();
   pipeline->add_option("--tile", pipe->tile, "grid tile size in pixels")->capture_default_str();

@@ -25,11 +25,12 @@ namespace {
 namespace fs = std::filesystem;
 using namespace procspace::test;
 
-// Tiny sizes: 12 shapes, a few epochs, 2 folds, a 2^3 eq. 7 grid, 2x2 slices of 32-pixel tiles.
+// Tiny sizes: 12 shapes, a few epochs, 2 folds, a 2^3 eq. 7 and latent-quality grid, 4 yardstick shapes,
+// 2x2 slices of 32-pixel tiles.
 std::string tiny_pipeline(int epochs = 4, int search_epochs = 2) {
   return "pipeline containers --target 12 --max-iter 2 --threads 1 --epochs " + std::to_string(epochs) +
          " --search-epochs " + std::to_string(search_epochs) +
-         " --folds 2 --cv-epochs 2 --densities 2 --grid-count 2 --tile 32";
+         " --folds 2 --cv-epochs 2 --densities 2 --latent-grid 2 --yardstick 4 --grid-count 2 --tile 32";
 }
 
 class TrainCli : public ::testing::Test {
@@ -61,8 +62,8 @@ TEST_F(TrainCli, PipelineWritesEveryStageOutputAndASummary) {
        {"dataset/manifest.json", "dataset/params.npy", "dataset/features.npy", "bundle/manifest.json",
         "bundle/weights.bin", "baseline/manifest.json", "cv.json", "eval.json", "pipeline.json"})
     EXPECT_TRUE(fs::is_regular_file(run_dir() / name)) << name;
-  for (const char* name :
-       {"loss.png", "c-search.png", "baseline-loss.png", "dn.png", "grid-slice.png", "grid-line.png"})
+  for (const char* name : {"loss.png", "c-search.png", "baseline-loss.png", "dn.png", "reach.png",
+                           "grid-slice.png", "grid-line.png"})
     EXPECT_GT(png_size(run_dir() / name).first, 0) << name;
   for (const char* stage :
        {"[1/6] dataset", "[2/6] bundle", "[3/6] baseline", "[4/6] cv", "[5/6] eval", "[6/6] grids"})
@@ -74,6 +75,8 @@ TEST_F(TrainCli, PipelineWritesEveryStageOutputAndASummary) {
   const std::string eval = slurp(run_dir() / "eval.json");
   EXPECT_NE(eval.find("\"D_N\""), std::string::npos);
   EXPECT_NE(eval.find("\"D_N_relative\""), std::string::npos);
+  EXPECT_NE(eval.find("\"latent_quality\""), std::string::npos);
+  EXPECT_NE(eval.find("\"mean_reach\""), std::string::npos);
   // The slice sheet: ours and the baseline side by side, so wider than tall.
   const auto [w, h] = png_size(run_dir() / "grid-slice.png");
   EXPECT_GT(w, h);
