@@ -257,6 +257,7 @@ nlohmann::json latent_quality_and_print(const std::vector<std::pair<std::string,
   o.validate();
   const LatentQualityProgress progress = [](const std::string& stage, size_t done, size_t total) {
     check_cancel("eval");
+    if (done % 50 != 0 && done != total) return;
     fmt::print(stderr, "\rlatent quality: {} {}/{}   ", stage, done, total);
     if (done == total) fmt::print(stderr, "\n");
   };
@@ -292,7 +293,7 @@ nlohmann::json latent_quality_and_print(const std::vector<std::pair<std::string,
   nlohmann::json out{{"grid", a.grid},
                      {"yardstick", a.yardstick},
                      {"prior_draws", o.prior_draws},
-                     {"distance", "chi-square of the features (FeatureExtractor::distance)"},
+                     {"distance", "|f_a - f_b| (Euclidean, as eq. 7)"},
                      {"round_trip", "d(preset, decode(encode(preset))) / median d(preset, uniform shape)"},
                      {"reach", "min over grid shapes d(preset, shape) / median d(preset, uniform shape)"},
                      {"variety", "median pairwise d of the grid shapes / that of the prior's draws"}};

@@ -71,7 +71,9 @@ int run_explorer(int argc, char** argv) {
                                "default: the app data folder's landmarks.sqlite)",
                                "FILE");
   QCommandLineOption tab("tab", "open on this interface: navigation, sliders or map", "NAME", "navigation");
-  parser.addOptions({landmarks, tab});
+  QCommandLineOption preset("preset", "start at this preset's encoded latent point (see the Presets list)",
+                            "NAME");
+  parser.addOptions({landmarks, tab, preset});
   parser.process(app);
   if (parser.isSet(studyFile))
     return run_study({parser.value(studyFile), parser.value(participant), parser.value(studyDb)});
@@ -108,6 +110,13 @@ int run_explorer(int argc, char** argv) {
   else
     error = window.openBundle(bundle, batch);
   if (batch && !error.isEmpty()) return 2;
+  if (parser.isSet(preset) && error.isEmpty()) {
+    const QString presetError = window.choosePreset(parser.value(preset));
+    if (!presetError.isEmpty()) {
+      std::fprintf(stderr, "procspace-explorer: --preset: %s\n", qPrintable(presetError));
+      if (batch) return 2;
+    }
+  }
   window.showInterface(tabName == "map"       ? Interface::Map
                        : tabName == "sliders" ? Interface::Sliders
                                               : Interface::Navigation);

@@ -132,6 +132,15 @@ void ExplorerController::jumpToSaved(int index) {
              "gallery");
 }
 
+void ExplorerController::jumpToPreset(int index) {
+  const ProceduralModel& m = space_->model();
+  if (index < 0 || index >= int(m.presets().size()))
+    throw Error(fmt::format("jump: the '{}' model has no preset {}", m.name(), index));
+  const std::string& name = m.presets()[size_t(index)].name;
+  setCurrent(space_->encode_shape(m.preset(name)), QString("Preset '%1'").arg(QString::fromStdString(name)),
+             "gallery");
+}
+
 void ExplorerController::randomize(uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);

@@ -169,8 +169,20 @@ void MainWindow::buildUi() {
   connect(gallery_, &QListWidget::itemDoubleClicked, this, [this](QListWidgetItem* item) {
     if (controller_) guarded([&] { controller_->jumpToSaved(gallery_->row(item)); });
   });
+  presets_ = new QComboBox;
+  presets_->setObjectName("presets");
+  presets_->setToolTip("The model's presets: choosing one jumps to its encoded latent point");
+  connect(presets_, &QComboBox::activated, this, [this](int i) {
+    if (controller_ && i > 0) guarded([&] { controller_->jumpToPreset(i - 1); });
+  });
   auto* galleryBox = new QGroupBox("Saved models");
   auto* galleryLayout = new QVBoxLayout(galleryBox);
+  presetsRow_ = new QWidget;
+  auto* presetsLayout = new QHBoxLayout(presetsRow_);
+  presetsLayout->setContentsMargins(0, 0, 0, 0);
+  presetsLayout->addWidget(new QLabel("Presets"));
+  presetsLayout->addWidget(presets_, 1);
+  galleryLayout->addWidget(presetsRow_);
   galleryLayout->addWidget(gallery_);
   auto* galleryButtons = new QHBoxLayout;
   for (QPushButton* b : {saveButton, renameButton, removeButton, jumpButton}) galleryButtons->addWidget(b);
@@ -400,6 +412,12 @@ void MainWindow::setSpace(std::shared_ptr<const ModelSpace> space) {
   redoAction_->setEnabled(false);
   sliders_->setSpec(space->spec());
   positioning_->setBox(space->box());
+  presets_->clear();
+  presets_->addItem("Jump to a preset...");
+  for (const Preset& p : space->model().presets()) {
+    presets_->addItem(QString::fromStdString(p.name));
+    presets_->setItemData(presets_->count() - 1, QString::fromStdString(p.description), Qt::ToolTipRole);
+  }
   mapHover_.clear();
   openMap();
   setWindowTitle(QString("ProcSpace explorer - %1 (%2)")
@@ -449,6 +467,24 @@ QString MainWindow::openSession(const QString& path, bool quiet) {
     else
       showError("Cannot open session", message);
     return message;
+  }
+}
+
+QString MainWindow::choosePreset(const QString& name) {
+  if (!controller_) return "no bundle is open";
+  const int item = presets_->findText(name);
+  if (item <= 0) {
+    QStringList names;
+    for (int i = 1; i < presets_->count(); ++i) names << presets_->itemText(i);
+    return QString("the '%1' model has no preset '%2' (presets: %3)")
+        .arg(QString::fromStdString(space_->model().name()), name, names.join(", "));
+  }
+  try {
+    presets_->setCurrentIndex(item);
+    controller_->jumpToPreset(item - 1);
+    return {};
+  } catch (const std::exception& e) {
+    return QString::fromStdString(e.what());
   }
 }
 
@@ -646,6 +682,7 @@ void MainWindow::setStudyMode(Interface only) {
     a->setEnabled(false);  // shortcuts of hidden actions must not fire either
   }
   sliders_->setBackToLatentVisible(false);
+  presetsRow_->setVisible(false);  // a study task starts from its own model, not a preset
   navigationToolbar_->setVisible(only == Interface::Navigation);
   navigationToolbar_->toggleViewAction()->setEnabled(false);
   checkModelChanged();

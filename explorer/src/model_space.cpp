@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "procspace/models/error.hpp"
+#include "procspace/train/latent_quality.hpp"
 
 namespace procspace::explorer {
 
@@ -70,6 +71,12 @@ Eigen::VectorXf ModelSpace::encode_unit(const std::vector<double>& unit) const {
   train::RowMatrixF row(1, static_cast<Eigen::Index>(unit.size()));
   for (size_t i = 0; i < unit.size(); ++i) row(0, static_cast<Eigen::Index>(i)) = static_cast<float>(unit[i]);
   const train::RowMatrixF z = train::encode(bundle_, row);
+  return box_.clamp(z.row(0).transpose());
+}
+
+Eigen::VectorXf ModelSpace::encode_shape(const Params& raw) const {
+  spec().validate(raw);
+  const train::RowMatrixF z = train::encode_shapes(bundle_, {raw});
   return box_.clamp(z.row(0).transpose());
 }
 

@@ -4,6 +4,7 @@
 
 #include "test_vectors.hpp"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "procspace/models/atomic_file.hpp"
@@ -109,6 +110,52 @@ TEST(ExplorerController, ChangesAreLogged) {
   ASSERT_EQ(rows[0].latent.size(), 3u);
   EXPECT_NEAR(rows[0].latent[0], c.state().current[0], 1e-6f);
   EXPECT_EQ(rows[0].params.size(), test_space()->spec().size());
+}
+
+// Choosing preset X sets the latent point to encode(X) clamped to the box, as one undoable, logged step.
+TEST(ExplorerController, ChoosingAPresetJumpsToItsEncodedPoint) {
+  const std::string path = out_dir("presets.sqlite");
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
+  InteractionLog log(path, "s1");
+  // The test bundle, and the same with a box so small that every preset's code is clamped.
+  train::Bundle narrow = testing::make_test_bundle();
+  narrow.latent_min.setConstant(-0.01f);
+  narrow.latent_max.setConstant(0.01f);
+  for (const auto& space : {test_space(), std::make_shared<const ModelSpace>(narrow, "narrow")}) {
+    ExplorerController c(space, &log);
+    const auto& presets = space->model().presets();
+    ASSERT_GE(presets.size(), 2u);
+    int clamped = 0;
+    for (size_t i = 0; i < presets.size(); ++i) {
+      const ExplorerState before = c.state();
+      c.jumpToPreset(int(i));
+      // The test bundle is params-only: encode(X) is the encoder on X's normalized params.
+      const std::vector<double> unit = space->spec().normalize(space->model().preset(presets[i].name));
+      train::RowMatrixF row(1, Eigen::Index(unit.size()));
+      for (size_t j = 0; j < unit.size(); ++j) row(0, Eigen::Index(j)) = float(unit[j]);
+      const train::RowMatrixF z = train::encode(space->bundle(), row);
+      for (int k = 0; k < space->dimensions(); ++k) {
+        const float want = std::clamp(z(0, k), space->box().min[k], space->box().max[k]);
+        clamped += want != z(0, k) ? 1 : 0;
+        EXPECT_EQ(c.state().current[k], want) << presets[i].name << " axis " << k;
+      }
+      EXPECT_EQ(c.navigator().current(), c.state().current);
+      if (!(c.state() == before)) {
+        c.undoStack()->undo();
+        EXPECT_TRUE(c.state() == before) << presets[i].name;
+        c.undoStack()->redo();
+      }
+    }
+    if (space->bundle_dir() == "narrow") {
+      EXPECT_GT(clamped, 0);
+    }
+    EXPECT_THROW(c.jumpToPreset(-1), Error);
+    EXPECT_THROW(c.jumpToPreset(int(presets.size())), Error);
+  }
+  const auto rows = log.rows();
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows[0].pane, "gallery");
+  EXPECT_EQ(rows[0].action, "Preset '" + test_space()->model().presets()[0].name + "'");
 }
 
 TEST(ExplorerController, ResetStateValidatesAndClearsUndo) {

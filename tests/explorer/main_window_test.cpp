@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <QAction>
+#include <QComboBox>
 #include <QTabBar>
 #include <QTabWidget>
 #include <filesystem>
@@ -95,6 +96,26 @@ TEST(MainWindowStudy, CurrentParamsFollowTheModelAndSignalChanges) {
   c->setSliders(unit, c->beginGesture());
   EXPECT_EQ(changed, beforeSliders + 1);
   EXPECT_EQ(window.currentParams(), c->space().spec().denormalize(unit));
+}
+
+TEST(MainWindowPresets, TheListHoldsThePresetsAndChoosingOneJumpsThere) {
+  testing::qt_app();
+  MainWindow window(test_options());
+  ASSERT_TRUE(window.openBundle(QString::fromStdString(bundle_dir()), true).isEmpty());
+  auto* presets = window.findChild<QComboBox*>("presets");
+  ASSERT_NE(presets, nullptr);
+  ExplorerController* c = window.controller();
+  const auto& list = c->space().model().presets();
+  ASSERT_EQ(presets->count(), int(list.size()) + 1);  // after the "Jump to a preset..." prompt
+  for (size_t i = 0; i < list.size(); ++i)
+    EXPECT_EQ(presets->itemText(int(i) + 1).toStdString(), list[i].name);
+  const QString name = QString::fromStdString(list.back().name);
+  ASSERT_TRUE(window.choosePreset(name).isEmpty());
+  EXPECT_EQ(presets->currentText(), name);
+  EXPECT_EQ(c->state().current, c->space().encode_shape(c->space().model().preset(list.back().name)));
+  EXPECT_FALSE(window.choosePreset("no such preset").isEmpty());
+  window.setStudyMode(Interface::Navigation);
+  EXPECT_FALSE(presets->isVisibleTo(&window)) << "a study task must not offer the presets";
 }
 
 }  // namespace

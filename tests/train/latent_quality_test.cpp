@@ -74,8 +74,10 @@ TEST(LatentQuality, MedianOfOddAndEvenCounts) {
   EXPECT_EQ(median({4, 1, 3, 2}), 2.5);
   EXPECT_EQ(median({}), 0.0);
   EXPECT_EQ(median_pairwise_distance({{1.0f, 0.0f}}), 0.0);
-  // Chi-square between one-hot histograms is 1, between equal ones 0: pairs (0,1) 1, (0,2) 0, (1,2) 1.
-  EXPECT_EQ(median_pairwise_distance({{1.0f, 0.0f}, {0.0f, 1.0f}, {1.0f, 0.0f}}), 1.0);
+  // Pairs (0,1) 5, (0,2) 0, (1,2) 5.
+  EXPECT_EQ(median_pairwise_distance({{0.0f, 0.0f}, {3.0f, 4.0f}, {0.0f, 0.0f}}), 5.0);
+  EXPECT_EQ(feature_distance({1.0f, 1.0f}, {4.0f, 5.0f}), 5.0);
+  EXPECT_THROW(feature_distance({1.0f}, {1.0f, 2.0f}), Error);
 }
 
 TEST(LatentQuality, OptionsAreChecked) {
@@ -88,7 +90,8 @@ TEST(LatentQuality, OptionsAreChecked) {
   EXPECT_THROW(latent_quality_reference("no such model", tiny_options()), ParamError);
 }
 
-// Reach, round trip and unit recomputed by brute force: one extractor, shape by shape, the grid built here.
+// Reach, round trip and unit recomputed by brute force: one extractor, shape by shape, the grid built here,
+// Euclidean feature distances as in eq. 7.
 TEST(LatentQuality, EqualsABruteForceRecomputation) {
   const Bundle b = tiny_bundle();
   const LatentQualityOptions o = tiny_options();
@@ -130,7 +133,7 @@ TEST(LatentQuality, EqualsABruteForceRecomputation) {
     std::vector<double> to_uniform;
     for (int s = 0; s < o.yardstick; ++s) {
       const Params u = m.spec().denormalize(unit_params_from_seed(o.seed + uint64_t(s), m.spec().size()));
-      to_uniform.push_back(extractor->distance(preset, features(u)));
+      to_uniform.push_back(feature_distance(preset, features(u)));
     }
     std::sort(to_uniform.begin(), to_uniform.end());
     const double unit = to_uniform[2];  // median of 5
@@ -139,7 +142,7 @@ TEST(LatentQuality, EqualsABruteForceRecomputation) {
     double nearest = std::numeric_limits<double>::infinity();
     int nearest_index = -1;
     for (int g = 0; g < 8; ++g) {
-      const double d = extractor->distance(preset, grid[size_t(g)]);
+      const double d = feature_distance(preset, grid[size_t(g)]);
       if (d < nearest) nearest = d, nearest_index = g;
     }
     EXPECT_EQ(got.reach, nearest / unit) << got.preset;
@@ -148,7 +151,7 @@ TEST(LatentQuality, EqualsABruteForceRecomputation) {
 
     for (int k = 0; k < 3; ++k) EXPECT_EQ(got.code[size_t(k)], codes(Eigen::Index(i), k));
     const double trip =
-        extractor->distance(preset, features(m.spec().denormalize(unit_of(trips, Eigen::Index(i)))));
+        feature_distance(preset, features(m.spec().denormalize(unit_of(trips, Eigen::Index(i)))));
     EXPECT_EQ(got.round_trip, trip / unit) << got.preset;
   }
   EXPECT_GT(q.grid_variety, 0.0);
@@ -175,9 +178,8 @@ TEST(LatentQuality, ADecoderOfOnePresetReachesItExactly) {
   EXPECT_NEAR(q.presets[0].reach, 0.0, 1e-6);
   EXPECT_NEAR(q.presets[0].round_trip, 0.0, 1e-6);
   EXPECT_NEAR(q.grid_variety, 0.0, 1e-6);
-  const auto extractor = make_feature_extractor("containers", o.features);
   for (size_t i = 1; i < q.presets.size(); ++i) {
-    const double d = extractor->distance(ref.preset_features[i], ref.preset_features[0]);
+    const double d = feature_distance(ref.preset_features[i], ref.preset_features[0]);
     EXPECT_NEAR(q.presets[i].reach, d / ref.unit[i], 1e-4) << q.presets[i].preset;
     EXPECT_NEAR(q.presets[i].round_trip, d / ref.unit[i], 1e-4) << q.presets[i].preset;
   }

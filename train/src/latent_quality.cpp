@@ -3,22 +3,27 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numeric>
 
 #include "procspace/features/renderer.hpp"
-#include "procspace/features/shape_context.hpp"
 #include "procspace/models/error.hpp"
 #include "procspace/models/procedural_model.hpp"
 #include "procspace/sampling/sampler.hpp"
 #include "procspace/train/dissimilarity.hpp"
 
 namespace procspace::train {
-namespace {
 
-double distance(const std::vector<float>& a, const std::vector<float>& b) {
-  return chi_square_distance(a, b);  // FeatureExtractor::distance
+double feature_distance(const std::vector<float>& a, const std::vector<float>& b) {
+  if (a.size() != b.size())
+    throw Error(fmt::format("feature distance of vectors of sizes {} and {}", a.size(), b.size()));
+  double sum = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) sum += (double(a[i]) - double(b[i])) * (double(a[i]) - double(b[i]));
+  return std::sqrt(sum);
 }
+
+namespace {
 
 std::vector<std::vector<float>> features_of(const ProceduralModel& m, const std::vector<Params>& raw,
                                             const LatentQualityOptions& o, const std::string& stage,
@@ -97,7 +102,7 @@ double median_pairwise_distance(const std::vector<std::vector<float>>& features)
   if (features.size() < 2) return 0.0;
   d.reserve(features.size() * (features.size() - 1) / 2);
   for (size_t i = 0; i < features.size(); ++i)
-    for (size_t j = i + 1; j < features.size(); ++j) d.push_back(distance(features[i], features[j]));
+    for (size_t j = i + 1; j < features.size(); ++j) d.push_back(feature_distance(features[i], features[j]));
   return median(std::move(d));
 }
 
@@ -146,7 +151,7 @@ LatentQualityReference latent_quality_reference(const std::string& model_name,
   const std::vector<std::vector<float>> yardstick = features_of(m, uniform, options, "yardstick", progress);
   for (const std::vector<float>& preset : r.preset_features) {
     std::vector<double> d;
-    for (const std::vector<float>& y : yardstick) d.push_back(distance(preset, y));
+    for (const std::vector<float>& y : yardstick) d.push_back(feature_distance(preset, y));
     r.unit.push_back(median(std::move(d)));
   }
 
@@ -191,10 +196,10 @@ LatentQuality latent_quality(const Bundle& bundle, const LatentQualityReference&
     const double unit = p.unit > 0 ? p.unit : 1.0;
     p.code = row_of(codes, static_cast<Eigen::Index>(i));
     p.round_trip_params = trips[i];
-    p.round_trip = distance(f, trip_features[i]) / unit;
+    p.round_trip = feature_distance(f, trip_features[i]) / unit;
     double nearest = std::numeric_limits<double>::infinity();
     for (size_t g = 0; g < grid_features.size(); ++g) {
-      const double d = distance(f, grid_features[g]);
+      const double d = feature_distance(f, grid_features[g]);
       if (d < nearest) nearest = d, p.nearest = static_cast<int>(g);
     }
     p.reach = nearest / unit;

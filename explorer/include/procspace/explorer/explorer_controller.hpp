@@ -60,6 +60,9 @@ class ExplorerController : public QObject {
   void removeSaved(int index);
   void jumpToSaved(int index);
   void randomize(uint64_t seed);  // uniform in the latent box
+  // Moves to the encoded latent point of the model's preset `index` (ProceduralModel::presets() order),
+  // clamped to the box; undoable, logged in the gallery pane. Throws Error for an index out of range.
+  void jumpToPreset(int index);
   // The interpolation pane: sum_i w_i z_i over the saved models.
   void blendSaved(const std::vector<double>& weights, uint64_t merge_key);
   void setSliders(const std::vector<double>& unit, uint64_t merge_key);

@@ -49,6 +49,9 @@ class MainWindow : public QMainWindow {
   // usable with whatever was open before. Returns the error message, empty on success.
   QString openBundle(const QString& dir, bool quiet = false);
   QString openSession(const QString& path, bool quiet = false);
+  // Chooses the model's preset `name` in the Presets list (as a click does): jumps to its encoded point.
+  // Returns the error message (unknown preset, no bundle), empty on success.
+  QString choosePreset(const QString& name);
   ExplorerController* controller() const { return controller_.get(); }
   // Whether the main view shows the current point and every thumbnail is rendered.
   bool isIdle() const;
@@ -129,6 +132,8 @@ class MainWindow : public QMainWindow {
   InterpolationPane* interpolation_ = nullptr;
   QComboBox* coordinates_ = nullptr;
   QListWidget* gallery_ = nullptr;
+  QComboBox* presets_ = nullptr;  // the model's presets; choosing one jumps to its encoded point
+  QWidget* presetsRow_ = nullptr;
   SlidersPane* sliders_ = nullptr;
   MapPane* map_ = nullptr;
   std::unique_ptr<kde::LandmarkStore> landmarks_;

@@ -47,6 +47,9 @@ class ModelSpace {
   Params decode(const Eigen::VectorXf& z) const;                       // raw params
   Mesh generate(const Params& raw) const;                              // the rule set
   Eigen::VectorXf encode_unit(const std::vector<double>& unit) const;  // clamped to the box
+  // encode(raw) as `procspace encode` computes it (with the shape's features for a params+features bundle),
+  // clamped to the box. Throws ParamError for params outside the spec, Error when features cannot be made.
+  Eigen::VectorXf encode_shape(const Params& raw) const;
   Reconstruction reconstruct(const std::vector<double>& unit) const;
 
  private:

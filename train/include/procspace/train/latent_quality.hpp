@@ -18,7 +18,7 @@ class Renderer;
 namespace procspace::train {
 
 struct LatentQualityOptions {
-  FeatureOptions features;  // the features every distance is measured on (chi-square, FeatureExtractor)
+  FeatureOptions features;  // the features every distance (feature_distance) is measured on
   int grid = 10;            // grid points per latent axis (grid^code shapes, latent_grid order)
   int yardstick = 200;      // uniform random shapes (seeds seed, seed + 1, ...): the per-preset unit
   int prior_draws = 200;    // draws ProceduralModel::random(sample_seed(seed, i)): the variety reference
@@ -82,6 +82,9 @@ LatentQuality latent_quality(const Bundle& bundle, const LatentQualityReference&
 // bundle's features cannot be computed here (check_feature_layout), ParamError for params outside the spec.
 RowMatrixF encode_shapes(const Bundle& bundle, const std::vector<Params>& raw, int threads = 1);
 
+// |a - b|, the Euclidean distance of eq. 7 (Yumer et al. 2015) that D_N uses. Throws Error for sizes that
+// differ.
+double feature_distance(const std::vector<float>& a, const std::vector<float>& b);
 // Median of the values (mean of the two middle ones for an even count); 0 for none.
 double median(std::vector<double> values);
 // Median of distance(rows i, j) over the unordered pairs i < j (0 for fewer than 2 rows).
