@@ -237,13 +237,19 @@ nlohmann::json to_json(const LatentQuality& q) {
                        {"unit", p.unit},
                        {"round_trip", p.round_trip},
                        {"reach", p.reach},
+                       {"uniform_reach", p.uniform_reach},
                        {"code", p.code},
                        {"nearest", p.nearest},
                        {"nearest_code", p.nearest_code}});
-  return {{"grid_shapes", q.grid_shapes},           {"presets", presets},
-          {"mean_round_trip", q.mean_round_trip()}, {"max_round_trip", q.max_round_trip()},
-          {"mean_reach", q.mean_reach()},           {"max_reach", q.max_reach()},
-          {"grid_variety", q.grid_variety},         {"prior_variety", q.prior_variety},
+  return {{"grid_shapes", q.grid_shapes},
+          {"presets", presets},
+          {"mean_round_trip", q.mean_round_trip()},
+          {"max_round_trip", q.max_round_trip()},
+          {"mean_reach", q.mean_reach()},
+          {"max_reach", q.max_reach()},
+          {"mean_uniform_reach", q.mean_uniform_reach()},
+          {"grid_variety", q.grid_variety},
+          {"prior_variety", q.prior_variety},
           {"variety_ratio", q.variety_ratio()}};
 }
 
@@ -254,6 +260,8 @@ nlohmann::json latent_quality_and_print(const std::vector<std::pair<std::string,
   LatentQualityOptions o;
   o.features = features, o.grid = a.grid, o.yardstick = a.yardstick, o.threads = a.threads;
   o.prior_draws = a.yardstick;
+  o.uniform_reach_shapes =
+      static_cast<int>(std::pow(a.grid, bundles.front().second->architecture.code));  // as many as the grid
   o.validate();
   const LatentQualityProgress progress = [](const std::string& stage, size_t done, size_t total) {
     check_cancel("eval");
@@ -270,18 +278,18 @@ nlohmann::json latent_quality_and_print(const std::vector<std::pair<std::string,
       "latent-space quality: {}^{} grid; round trip and reach in units of the median distance from the "
       "preset to {} uniform shapes\n",
       a.grid, bundles.front().second->architecture.code, a.yardstick);
-  std::string header = fmt::format("{:<16}", "preset");
+  std::string header = fmt::format("{:<16} {:>13}", "preset", "uniform reach");
   for (const auto& [name, b] : bundles)
     header += fmt::format(" {:>14} {:>10}", name + " trip", name + " reach");
   fmt::print("{}\n", header);
   for (size_t i = 0; i < reference.preset_names.size(); ++i) {
-    std::string line = fmt::format("{:<16}", reference.preset_names[i]);
+    std::string line = fmt::format("{:<16} {:>13.3f}", reference.preset_names[i], reference.uniform_reach[i]);
     for (const LatentQuality& r : q)
       line += fmt::format(" {:>14.3f} {:>10.3f}", r.presets[i].round_trip, r.presets[i].reach);
     fmt::print("{}\n", line);
   }
-  std::string mean = fmt::format("{:<16}", "mean"), worst = fmt::format("{:<16}", "max"),
-              variety = fmt::format("{:<16}", "variety");
+  std::string mean = fmt::format("{:<16} {:>13.3f}", "mean", q.front().mean_uniform_reach()),
+              worst = fmt::format("{:<16} {:>13}", "max", ""), variety = fmt::format("{:<30}", "variety");
   for (const LatentQuality& r : q) {
     mean += fmt::format(" {:>14.3f} {:>10.3f}", r.mean_round_trip(), r.mean_reach());
     worst += fmt::format(" {:>14.3f} {:>10.3f}", r.max_round_trip(), r.max_reach());
@@ -296,6 +304,7 @@ nlohmann::json latent_quality_and_print(const std::vector<std::pair<std::string,
                      {"distance", "|f_a - f_b| (Euclidean, as eq. 7)"},
                      {"round_trip", "d(preset, decode(encode(preset))) / median d(preset, uniform shape)"},
                      {"reach", "min over grid shapes d(preset, shape) / median d(preset, uniform shape)"},
+                     {"uniform_reach", "the same over as many uniform random shapes as the grid has"},
                      {"variety", "median pairwise d of the grid shapes / that of the prior's draws"}};
   for (size_t k = 0; k < bundles.size(); ++k) out[bundles[k].first] = to_json(q[k]);
 

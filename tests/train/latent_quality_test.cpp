@@ -61,6 +61,7 @@ LatentQualityOptions tiny_options() {
   o.features = tiny_features();
   o.grid = 2;
   o.yardstick = 5;
+  o.uniform_reach_shapes = 7;  // the yardstick's 5 and 2 more
   o.prior_draws = 3;
   return o;
 }
@@ -131,13 +132,15 @@ TEST(LatentQuality, EqualsABruteForceRecomputation) {
     EXPECT_EQ(got.preset, m.presets()[i].name);
     const std::vector<float> preset = features(raw[i]);
     std::vector<double> to_uniform;
-    for (int s = 0; s < o.yardstick; ++s) {
+    for (int s = 0; s < 7; ++s) {
       const Params u = m.spec().denormalize(unit_params_from_seed(o.seed + uint64_t(s), m.spec().size()));
       to_uniform.push_back(feature_distance(preset, features(u)));
     }
-    std::sort(to_uniform.begin(), to_uniform.end());
-    const double unit = to_uniform[2];  // median of 5
+    std::vector<double> yardstick(to_uniform.begin(), to_uniform.begin() + 5);
+    std::sort(yardstick.begin(), yardstick.end());
+    const double unit = yardstick[2];  // median of 5
     EXPECT_EQ(got.unit, unit) << got.preset;
+    EXPECT_EQ(got.uniform_reach, *std::min_element(to_uniform.begin(), to_uniform.end()) / unit);
 
     double nearest = std::numeric_limits<double>::infinity();
     int nearest_index = -1;

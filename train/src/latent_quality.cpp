@@ -71,9 +71,14 @@ void LatentQualityOptions::validate() const {
   if (yardstick < 2) throw Error(fmt::format("latent quality: --yardstick {} is below 2 shapes", yardstick));
   if (prior_draws < 2)
     throw Error(fmt::format("latent quality: {} prior draws (need at least 2)", prior_draws));
+  if (uniform_reach_shapes < 0)
+    throw Error(fmt::format("latent quality: {} uniform reach shapes", uniform_reach_shapes));
   if (threads < 1) throw Error(fmt::format("latent quality: {} threads (need at least 1)", threads));
 }
 
+double LatentQuality::mean_uniform_reach() const {
+  return mean_of(presets, [](const PresetQuality& p) { return p.uniform_reach; });
+}
 double LatentQuality::mean_reach() const {
   return mean_of(presets, [](const PresetQuality& p) { return p.reach; });
 }
@@ -143,16 +148,22 @@ LatentQualityReference latent_quality_reference(const std::string& model_name,
   }
   r.preset_features = features_of(m, r.preset_params, options, "presets", progress);
 
-  // The yardstick is uniform whatever the model's prior: exactly the uniform draw of sample seed s.
+  // The yardstick is uniform whatever the model's prior: exactly the uniform draw of sample seed s. The
+  // uniform reach shapes continue the same seeds (the yardstick shapes are their first ones).
   std::vector<Params> uniform;
-  for (int i = 0; i < options.yardstick; ++i)
+  for (int i = 0; i < std::max(options.yardstick, options.uniform_reach_shapes); ++i)
     uniform.push_back(
         m.spec().denormalize(unit_params_from_seed(options.seed + uint64_t(i), m.spec().size())));
-  const std::vector<std::vector<float>> yardstick = features_of(m, uniform, options, "yardstick", progress);
+  const std::vector<std::vector<float>> uniform_features =
+      features_of(m, uniform, options, "uniform shapes", progress);
   for (const std::vector<float>& preset : r.preset_features) {
     std::vector<double> d;
-    for (const std::vector<float>& y : yardstick) d.push_back(feature_distance(preset, y));
-    r.unit.push_back(median(std::move(d)));
+    for (const std::vector<float>& u : uniform_features) d.push_back(feature_distance(preset, u));
+    r.unit.push_back(median({d.begin(), d.begin() + options.yardstick}));
+    const auto reach_end = d.begin() + options.uniform_reach_shapes;
+    r.uniform_reach.push_back(options.uniform_reach_shapes > 0 && r.unit.back() > 0
+                                  ? *std::min_element(d.begin(), reach_end) / r.unit.back()
+                                  : 0.0);
   }
 
   std::vector<Params> prior;
@@ -173,6 +184,7 @@ LatentQuality latent_quality(const Bundle& bundle, const LatentQualityReference&
   q.model = bundle.model;
   q.grid = options.grid;
   q.yardstick = options.yardstick;
+  q.uniform_reach_shapes = options.uniform_reach_shapes;
   q.prior_draws = options.prior_draws;
   q.prior_variety = reference.prior_variety;
 
@@ -192,6 +204,7 @@ LatentQuality latent_quality(const Bundle& bundle, const LatentQualityReference&
     PresetQuality p;
     p.preset = reference.preset_names[i];
     p.unit = reference.unit[i];
+    p.uniform_reach = reference.uniform_reach[i];
     const std::vector<float>& f = reference.preset_features[i];
     const double unit = p.unit > 0 ? p.unit : 1.0;
     p.code = row_of(codes, static_cast<Eigen::Index>(i));

@@ -21,13 +21,16 @@ struct LatentQualityOptions {
   FeatureOptions features;  // the features every distance (feature_distance) is measured on
   int grid = 10;            // grid points per latent axis (grid^code shapes, latent_grid order)
   int yardstick = 200;      // uniform random shapes (seeds seed, seed + 1, ...): the per-preset unit
-  int prior_draws = 200;    // draws ProceduralModel::random(sample_seed(seed, i)): the variety reference
+  // Uniform random shapes (the same seeds, continued) whose nearest to a preset is the reach a latent grid of
+  // as many shapes should beat; 0: none.
+  int uniform_reach_shapes = 0;
+  int prior_draws = 200;  // draws ProceduralModel::random(sample_seed(seed, i)): the variety reference
   uint64_t seed = 1;
   int threads = 1;        // feature workers
   void validate() const;  // throws Error naming the bad field (grid < 2, yardstick or prior_draws < 2)
 };
 
-// Called between and within the steps: stage ("presets", "yardstick", "prior", "grid", "round trips"),
+// Called between and within the steps: stage ("presets", "uniform shapes", "prior", "grid", "round trips"),
 // shapes done and total in that stage.
 using LatentQualityProgress = std::function<void(const std::string& stage, size_t done, size_t total)>;
 
@@ -37,18 +40,20 @@ struct LatentQualityReference {
   std::vector<std::string> preset_names;  // ProceduralModel::presets() order
   std::vector<Params> preset_params;      // raw
   std::vector<std::vector<float>> preset_features;
-  std::vector<double> unit;    // per preset: median distance to the yardstick shapes
-  double prior_variety = 0.0;  // median pairwise distance of the prior draws
+  std::vector<double> unit;           // per preset: median distance to the yardstick shapes
+  std::vector<double> uniform_reach;  // per preset: min distance to the uniform reach shapes / unit (or 0)
+  double prior_variety = 0.0;         // median pairwise distance of the prior draws
 };
 
 struct PresetQuality {
   std::string preset;
-  double unit = 0.0;         // median distance from the preset to the yardstick shapes
-  double round_trip = 0.0;   // distance(preset, decode(encode(preset))) / unit
-  double reach = 0.0;        // min over grid shapes of distance(preset, shape) / unit
-  std::vector<float> code;   // encode(preset), not clamped to the latent box
-  Params round_trip_params;  // raw params of decode(encode(preset))
-  int nearest = -1;          // latent_grid row of the nearest grid shape
+  double unit = 0.0;           // median distance from the preset to the yardstick shapes
+  double round_trip = 0.0;     // distance(preset, decode(encode(preset))) / unit
+  double reach = 0.0;          // min over grid shapes of distance(preset, shape) / unit
+  double uniform_reach = 0.0;  // the same over LatentQualityOptions::uniform_reach_shapes uniform shapes
+  std::vector<float> code;     // encode(preset), not clamped to the latent box
+  Params round_trip_params;    // raw params of decode(encode(preset))
+  int nearest = -1;            // latent_grid row of the nearest grid shape
   std::vector<float> nearest_code;
 };
 
@@ -57,6 +62,7 @@ struct LatentQuality {
   int grid = 0;         // points per axis
   int grid_shapes = 0;  // grid^code
   int yardstick = 0;
+  int uniform_reach_shapes = 0;
   int prior_draws = 0;
   std::vector<PresetQuality> presets;
   double grid_variety = 0.0;   // median pairwise distance of the decoded grid shapes
@@ -66,10 +72,12 @@ struct LatentQuality {
   double max_reach() const;
   double mean_round_trip() const;
   double max_round_trip() const;
+  double mean_uniform_reach() const;
 };
 
-// Features of the presets, the yardstick shapes and the prior draws. Throws ParamError for an unknown model,
-// Error for bad options, FeatureBatchError for a shape that cannot be described.
+// Features of the presets, the uniform shapes (yardstick, uniform reach) and the prior draws. Throws
+// ParamError for an unknown model, Error for bad options, FeatureBatchError for a shape that cannot be
+// described.
 LatentQualityReference latent_quality_reference(const std::string& model, const LatentQualityOptions& options,
                                                 const LatentQualityProgress& progress = {});
 // The bundle's round trips and grid against `reference` (same model and options). Presets are encoded with
