@@ -278,18 +278,22 @@ nlohmann::json latent_quality_and_print(const std::vector<std::pair<std::string,
       "latent-space quality: {}^{} grid; round trip and reach in units of the median distance from the "
       "preset to {} uniform shapes\n",
       a.grid, bundles.front().second->architecture.code, a.yardstick);
-  std::string header = fmt::format("{:<16} {:>13}", "preset", "uniform reach");
+  size_t w = 8;  // preset column
+  for (const std::string& name : reference.preset_names) w = std::max(w, name.size());
+  std::string header = fmt::format("{:<{}} {:>13}", "preset", w, "uniform reach");
   for (const auto& [name, b] : bundles)
     header += fmt::format(" {:>14} {:>10}", name + " trip", name + " reach");
   fmt::print("{}\n", header);
   for (size_t i = 0; i < reference.preset_names.size(); ++i) {
-    std::string line = fmt::format("{:<16} {:>13.3f}", reference.preset_names[i], reference.uniform_reach[i]);
+    std::string line =
+        fmt::format("{:<{}} {:>13.3f}", reference.preset_names[i], w, reference.uniform_reach[i]);
     for (const LatentQuality& r : q)
       line += fmt::format(" {:>14.3f} {:>10.3f}", r.presets[i].round_trip, r.presets[i].reach);
     fmt::print("{}\n", line);
   }
-  std::string mean = fmt::format("{:<16} {:>13.3f}", "mean", q.front().mean_uniform_reach()),
-              worst = fmt::format("{:<16} {:>13}", "max", ""), variety = fmt::format("{:<30}", "variety");
+  std::string mean = fmt::format("{:<{}} {:>13.3f}", "mean", w, q.front().mean_uniform_reach()),
+              worst = fmt::format("{:<{}} {:>13}", "max", w, ""),
+              variety = fmt::format("{:<{}}", "variety", w + 14);
   for (const LatentQuality& r : q) {
     mean += fmt::format(" {:>14.3f} {:>10.3f}", r.mean_round_trip(), r.mean_reach());
     worst += fmt::format(" {:>14.3f} {:>10.3f}", r.max_round_trip(), r.max_reach());

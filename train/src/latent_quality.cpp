@@ -236,7 +236,9 @@ Image render_reach_sheet(const Bundle& bundle, const LatentQuality& quality, int
     const Params shapes[3] = {m.preset(p.preset), p.round_trip_params, denormalize_rows(m, nearest).front()};
     for (int row = 0; row < 3; ++row)
       tiles[row].push_back(renderer.shaded(m.generate(shapes[row]), three_quarter_view(), size, size));
-    labels[0].push_back(p.preset);
+    // compose_sheet's labels take ~7 px a character: long names are cut to the tile.
+    const size_t fit = static_cast<size_t>(std::max(4, size / 7));
+    labels[0].push_back(p.preset.size() <= fit ? p.preset : p.preset.substr(0, fit - 2) + "..");
     labels[1].push_back(fmt::format("round trip {:.2f}", p.round_trip));
     labels[2].push_back(fmt::format("reach {:.2f}", p.reach));
   }
