@@ -253,8 +253,8 @@ nlohmann::json to_json(const LatentQuality& q) {
           {"variety_ratio", q.variety_ratio()}};
 }
 
-// Issue 12: round trip and reach per preset, variety of the grid, for each bundle; prints the table and
-// writes the reach sheet of the first bundle (with the baseline's rows under it).
+// Issue 12: round trip and reach per preset, variety of the grid, for each bundle (shared preset, uniform
+// and prior features); prints the table and writes the reach sheets, ours above the baseline's.
 nlohmann::json latent_quality_and_print(const std::vector<std::pair<std::string, const Bundle*>>& bundles,
                                         const FeatureOptions& features, const EvalArgs& a) {
   LatentQualityOptions o;
