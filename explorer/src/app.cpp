@@ -104,7 +104,9 @@ int runExplorer(QApplication& app) {
                                "default: the app data folder's landmarks.sqlite)",
                                "FILE");
   QCommandLineOption tab("tab", "open on this interface: navigation, sliders or map", "NAME", "navigation");
-  parser.addOptions({landmarks, tab});
+  QCommandLineOption preset("preset", "start at this preset's encoded latent point (see the Presets list)",
+                            "NAME");
+  parser.addOptions({landmarks, tab, preset});
   // parse(), not process(): its errors are one line and exit code 2, like the procspace CLI's.
   if (!parser.parse(QApplication::arguments())) {
     printError(parser.errorText() + " (see --help)");
@@ -156,6 +158,13 @@ int runExplorer(QApplication& app) {
   else
     error = window.openBundle(bundle, batch);
   if (batch && !error.isEmpty()) return 2;
+  if (parser.isSet(preset) && error.isEmpty()) {
+    const QString presetError = window.choosePreset(parser.value(preset));
+    if (!presetError.isEmpty()) {
+      printError("--preset: " + presetError);
+      if (batch) return 2;
+    }
+  }
   window.showInterface(tabName == "map"       ? Interface::Map
                        : tabName == "sliders" ? Interface::Sliders
                                               : Interface::Navigation);

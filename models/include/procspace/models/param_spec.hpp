@@ -22,7 +22,7 @@ struct ParamPrior {
   double snap = 0.9;  // kCount: probability that a draw is rounded to the nearest integer
   // A parameter with an absent mass; while it is absent this one is idle and drawn at inactive_value() (the
   // panels' width without panels): a part's settings do not vary when the part is not there.
-  std::string needs;
+  std::string needs = {};
   // Optional parts and counts keep one preset's value in a blend instead of interpolating (no fragments).
   bool discrete() const { return kind == Kind::kCount || absent > 0.0; }
 };
