@@ -15,9 +15,10 @@ namespace procspace {
 
 struct PoolSource {
   Prior prior = Prior::kDesign;
-  double kde_fraction = 0.0;   // share of pool draws taken from the KDE of `landmarks` instead of the prior
-  Eigen::MatrixXd landmarks;   // N by P, normalized (LandmarkStore::normalized); needed when kde_fraction > 0
-  std::string landmarks_path;  // where they came from, recorded in the dataset
+  double kde_fraction = 0.0;  // share of pool draws taken from the KDE of `landmarks` instead of the prior
+  Eigen::MatrixXd landmarks =
+      {};  // N by P, normalized (LandmarkStore::normalized); needed when kde_fraction > 0
+  std::string landmarks_path = {};        // where they came from, recorded in the dataset
   void validate(size_t dimension) const;  // throws ValidationError naming the field
 };
 
