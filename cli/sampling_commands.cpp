@@ -68,7 +68,7 @@ void add_sample(CLI::App& app) {
     uint64_t seed = 1;
     double w = 0.5;
     int threads = 2;
-    std::string rule = "energy", prior = "design", landmarks;
+    std::string rule = "probability", prior = "design", landmarks;
     double probability_power = 0.0, kde_fraction = 0.0;
   };
   auto args = std::make_shared<Args>();
@@ -132,8 +132,9 @@ void add_sample(CLI::App& app) {
   sub->add_option("--batch", args->batch, "new samples per iteration (default target / 2)")
       ->check(whole(1, kMaxSamples));
   sub->add_option("--threads", args->threads, "feature extraction threads")->check(whole(1, kMaxThreads));
-  sub->add_option("--rule", args->rule, "subsampling: energy (eq. 4 thinning) or probability (eq. 1 draws)")
-      ->check(CLI::IsMember({"energy", "probability"}));
+  sub->add_option("--rule", args->rule, "subsampling: probability (eq. 1 draws) or energy (eq. 4 thinning)")
+      ->check(CLI::IsMember({"energy", "probability"}))
+      ->capture_default_str();
   sub->add_option("--probability-power", args->probability_power,
                   "energy rule: exponent of m P_i (eq. 1) beside e_i (eq. 4); 0 = energy alone")
       ->check(finite(0.0, 100.0));

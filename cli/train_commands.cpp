@@ -478,7 +478,7 @@ struct PipelineArgs {
   int threads = 2, epochs = 200, search_epochs = 60, folds = 10, cv_epochs = 60, grid_count = 6, tile = 128;
   int latent_grid = 10, yardstick = 200;  // eval's latent quality
   std::string densities = "3,4,5,6";
-  std::string prior = "design";  // the sampler's pool
+  std::string prior = "design", rule = "probability";  // the sampler's pool and step (3)
 };
 
 // One pipeline stage: its output is reused when the state file records the same key (its options and
@@ -506,6 +506,7 @@ Dataset sample_pipeline_dataset(const ProceduralModel& m, const PipelineArgs& a)
   options.sampler.seed = a.seed;
   options.sampler.max_iterations = a.max_iter;
   options.pool.prior = parse_prior(a.prior);
+  options.sampler.rule = a.rule == "energy" ? SubsampleRule::kEnergyThinning : SubsampleRule::kProbability;
   options.threads = a.threads;
   const ProgressFn progress = [](const SamplerProgress& p) {
     fmt::print(stderr, "  iteration {}: pool {}, {} quartets, E = {:.6g}, {:.0f} s\n", p.iteration,
@@ -570,8 +571,8 @@ void run_pipeline(const PipelineArgs& a) {
 
   std::vector<Stage> stages;
   stages.push_back({"dataset",
-                    fmt::format("model={} spec={} target={} max_iter={} seed={} prior={}", a.model, hash,
-                                a.target, a.max_iter, a.seed, a.prior),
+                    fmt::format("model={} spec={} target={} max_iter={} seed={} prior={} rule={}", a.model,
+                                hash, a.target, a.max_iter, a.seed, a.prior, a.rule),
                     {},
                     [&] {
                       const Dataset d = load_dataset(dataset_dir, hash);
@@ -866,6 +867,9 @@ void add_train_commands(CLI::App& app) {
   pipeline->add_option("--seed", pipe->seed, "master seed")->capture_default_str()->check(seed());
   pipeline->add_option("--prior", pipe->prior, "sampler pool: design (the model's design prior) or uniform")
       ->check(CLI::IsMember({"design", "uniform"}))
+      ->capture_default_str();
+  pipeline->add_option("--rule", pipe->rule, "sampler step (3): probability (eq. 1 draws) or energy (eq. 4)")
+      ->check(CLI::IsMember({"energy", "probability"}))
       ->capture_default_str();
   pipeline->add_option("--threads", pipe->threads, "feature extraction workers")
       ->capture_default_str()

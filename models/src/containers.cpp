@@ -680,7 +680,9 @@ class ContainersModel : public ProceduralModel {
   const ParamSpec& spec() const override { return spec_; }
   const std::vector<Preset>& presets() const override { return presets_; }
   const DesignPrior& design_prior() const override {
-    static const DesignPrior prior{.preset_weight = 0.65};  // free draws' profiles are often odd
+    // Mostly near the presets, few redraws: a looser mixture (0.65, redraw 0.15) reached the presets half as
+    // well from the same sampler (docs/RESULTS.md, "Choosing the prior and the rule").
+    static const DesignPrior prior{.preset_weight = 0.85, .blend = 0.5, .redraw = 0.05, .jitter = 0.03};
     return prior;
   }
 

@@ -924,7 +924,7 @@ TreeParams unpack(const Params& raw) {
 // Most draws start from the species; jitter 0.03 left 1.7% more of those bare (leaf area < 1% of the crown's,
 // 3000 draws) than 0.02.
 const DesignPrior& tree_design_prior() {
-  static const DesignPrior prior{.preset_weight = 0.6, .blend = 0.5, .redraw = 0.15, .jitter = 0.02};
+  static const DesignPrior prior{.preset_weight = 0.85, .blend = 0.5, .redraw = 0.05, .jitter = 0.02};
   return prior;
 }
 

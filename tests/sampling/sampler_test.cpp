@@ -175,6 +175,7 @@ TEST(Sampler, SubsampleIsMoreEvenThanUniformParameterSampling) {
   o.max_iterations = 6;
   o.w = 0.2;  // a strict eq. 2: stop only when E has levelled off
   o.seed = 11;
+  o.rule = SubsampleRule::kEnergyThinning;
   const SamplerResult r = run_ctree_sampler(o, warp_batch, euclid);
   std::vector<std::vector<double>> uniform;
   for (size_t k = 0; k < 150; ++k) uniform.push_back(unit_params_from_seed(sample_seed(99, k), 2));
@@ -202,6 +203,7 @@ TEST(Sampler, Eq1DrawsAloneSpreadLessThanEnergyThinning) {
   o.max_iterations = 6;
   o.w = 0.2;
   o.seed = 11;
+  o.rule = SubsampleRule::kEnergyThinning;
   const Spread thinned = spread(run_ctree_sampler(o, warp_batch, euclid).features);
   o.rule = SubsampleRule::kProbability;
   const Spread drawn = spread(run_ctree_sampler(o, warp_batch, euclid).features);

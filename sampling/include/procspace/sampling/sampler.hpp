@@ -47,9 +47,10 @@ uint64_t sample_seed(uint64_t master_seed, uint64_t index);  // splitmix64 of ma
 enum class SubsampleRule {
   // Drop one shape at a time, the one with the smallest e_i (eq. 4, among the shapes left) times
   // (m P_i)^probability_power (eq. 1, m shapes): the most redundant shape goes first, so E (eq. 3) rises.
+  // Evens out any pool, and so drops the dense cores of a design-prior pool (the designs) first.
   kEnergyThinning,
-  // N draws without replacement with probability P_i (eq. 1) alone. On QMC trees of continuous shape sets
-  // depth follows position, not density, and this is not more even than uniform sampling (docs/RESULTS.md).
+  // N draws without replacement with probability P_i (eq. 1), as the paper does: on a design-prior pool
+  // (clustered near the presets) it keeps the designs and reaches them twice as well (docs/RESULTS.md).
   kProbability,
 };
 // Keeps `count` of the m items of `distances`: removes, one at a time, the item minimizing e_i (its distance
@@ -71,7 +72,7 @@ struct SamplerOptions {
   double w = 0.5;              // eq. 2 weight, 0 < w < 1
   size_t max_iterations = 12;  // hard cap: stop with a warning if eq. 2 never holds
   uint64_t seed = 1;
-  SubsampleRule rule = SubsampleRule::kEnergyThinning;
+  SubsampleRule rule = SubsampleRule::kProbability;
   // Exponent of m P_i in kEnergyThinning. 0 (energy alone) by default: P_i varies ~100x and does not track
   // density, so with 1 it outweighs e_i and the set is less even (Containers: docs/RESULTS.md).
   double probability_power = 0.0;
