@@ -30,6 +30,8 @@ DrawFn make_pool_draw(const ProceduralModel& model, const PoolSource& source) {
         return std::vector<double>(x.data(), x.data() + x.size());
       }
     }
+    // Uniform: the unit vector itself, bit for bit the sampler's draws before the design prior.
+    if (prior == Prior::kUniform) return unit_params_from_seed(seed, model.spec().size());
     return model.spec().normalize(model.random(seed, prior));
   };
 }

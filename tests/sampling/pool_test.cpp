@@ -10,10 +10,8 @@ namespace {
 
 TEST(Pool, PriorDrawsAreTheModelsDraws) {
   const ProceduralModel& m = model("containers");
-  for (Prior prior : {Prior::kDesign, Prior::kUniform}) {
-    const DrawFn draw = make_pool_draw(m, {.prior = prior});
-    for (uint64_t seed : {3ull, 99ull}) EXPECT_EQ(draw(seed), m.spec().normalize(m.random(seed, prior)));
-  }
+  const DrawFn draw = make_pool_draw(m, {.prior = Prior::kDesign});
+  for (uint64_t seed : {3ull, 99ull}) EXPECT_EQ(draw(seed), m.spec().normalize(m.random(seed)));
   // The uniform pool is the sampler's old draw, bit for bit.
   EXPECT_EQ(make_pool_draw(m, {.prior = Prior::kUniform})(17), unit_params_from_seed(17, m.spec().size()));
 }

@@ -23,7 +23,8 @@ struct PoolSource {
 };
 
 // Pool sample seed s -> normalized params: a KDE draw with probability kde_fraction (a coin of its own
-// stream), else spec().normalize(model.random(s, prior)). Deterministic per seed; keeps the model.
+// stream), else spec().normalize(model.random(s, prior)) (uniform: unit_params_from_seed(s), exactly).
+// Deterministic per seed; keeps a reference to the model.
 DrawFn make_pool_draw(const ProceduralModel& model, const PoolSource& source);
 
 struct SampleOptions {
