@@ -30,10 +30,14 @@ class ExplorerApp : public ::testing::Test {
     const char* display = std::getenv("DISPLAY");
     if (display == nullptr || *display == '\0') GTEST_SKIP() << "no X display (run under xvfb-run -a)";
     if (!fs::exists(kExe)) GTEST_SKIP() << kExe << " is not built";
-    dir_ = fs::path(PROCSPACE_BINARY_DIR) / "test_out" / "explorer_app";
+    // One folder per test process: ctest -j runs the cases of this suite in parallel processes.
+    dir_ = fs::path(PROCSPACE_BINARY_DIR) / "test_out" / ("explorer_app_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     bundle_ = testing::write_test_bundle((dir_ / "bundle").string());
+  }
+  void TearDown() override {
+    if (!dir_.empty()) fs::remove_all(dir_);
   }
 
   // `timeout` turns a wait for a dialog nobody answers into exit code 124. XDG_RUNTIME_DIR is set as on a
