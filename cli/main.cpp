@@ -45,7 +45,8 @@ int main(int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help
     // "A subcommand is required" hides the misspelt command it could not match: name that instead.
     const std::vector<std::string> rest = app.remaining(true);
-    const std::string what = dynamic_cast<const CLI::RequiredError*>(&e) && !rest.empty()
+    const bool no_command = app.get_subcommands().empty();
+    const std::string what = dynamic_cast<const CLI::RequiredError*>(&e) && no_command && !rest.empty()
                                  ? fmt::format("unknown command '{}'", rest.front())
                                  : procspace::cli::one_line(e.what());
     fmt::print(stderr, "procspace: {} (see --help)\n", what);
