@@ -104,8 +104,8 @@ int runExplorer(QApplication& app) {
                                "default: the app data folder's landmarks.sqlite)",
                                "FILE");
   QCommandLineOption tab("tab", "open on this interface: navigation, sliders or map", "NAME", "navigation");
-  QCommandLineOption preset("preset", "start at this preset's encoded latent point (see the Presets list)",
-                            "NAME");
+  QCommandLineOption preset(
+      "preset", "start at this preset's encoded latent point (default: the model's first preset)", "NAME");
   parser.addOptions({landmarks, tab, preset});
   // parse(), not process(): its errors are one line and exit code 2, like the procspace CLI's.
   if (!parser.parse(QApplication::arguments())) {
@@ -158,8 +158,11 @@ int runExplorer(QApplication& app) {
   else
     error = window.openBundle(bundle, batch);
   if (batch && !error.isEmpty()) return 2;
-  if (parser.isSet(preset) && error.isEmpty()) {
-    const QString presetError = window.choosePreset(parser.value(preset));
+  // A bundle opens on a design, the model's first preset, not on the average shape at the box centre.
+  const QStringList presets = parser.isSet(session) ? QStringList() : window.presetNames();
+  const QString start = parser.isSet(preset) ? parser.value(preset) : presets.value(0);
+  if (!start.isEmpty() && error.isEmpty()) {
+    const QString presetError = window.choosePreset(start);
     if (!presetError.isEmpty()) {
       printError("--preset: " + presetError);
       if (batch) return 2;

@@ -471,15 +471,19 @@ QString MainWindow::openSession(const QString& path, bool quiet) {
   }
 }
 
+QStringList MainWindow::presetNames() const {
+  QStringList names;
+  if (controller_)
+    for (int i = 1; i < presets_->count(); ++i) names << presets_->itemText(i);
+  return names;
+}
+
 QString MainWindow::choosePreset(const QString& name) {
   if (!controller_) return "no bundle is open";
   const int item = presets_->findText(name);
-  if (item <= 0) {
-    QStringList names;
-    for (int i = 1; i < presets_->count(); ++i) names << presets_->itemText(i);
+  if (item <= 0)
     return QString("the '%1' model has no preset '%2' (presets: %3)")
-        .arg(QString::fromStdString(space_->model().name()), name, names.join(", "));
-  }
+        .arg(QString::fromStdString(space_->model().name()), name, presetNames().join(", "));
   try {
     presets_->setCurrentIndex(item);
     controller_->jumpToPreset(item - 1);

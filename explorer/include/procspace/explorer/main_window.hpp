@@ -52,6 +52,7 @@ class MainWindow : public QMainWindow {
   // Chooses the model's preset `name` in the Presets list (as a click does): jumps to its encoded point.
   // Returns the error message (unknown preset, no bundle), empty on success.
   QString choosePreset(const QString& name);
+  QStringList presetNames() const;  // the open model's presets, in order (empty without a bundle)
   ExplorerController* controller() const { return controller_.get(); }
   // Whether the main view shows the current point and every thumbnail is rendered.
   bool isIdle() const;
