@@ -1,6 +1,8 @@
 // Trees rule set: spec, presets, determinism, continuity (Talton 2008 6.1) and bounded output.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
@@ -253,12 +255,14 @@ LeafStats leaf_stats(const ProceduralModel& m, Prior prior) {
 }
 
 // Issue 12: uniform trees are mostly leaf blobs, design-prior trees show their branches. Measured over seeds
-// 0..199: uniform 95 blobs, median coverage 3.5; design prior 11 blobs (callistemon and blends of small trees
+// 0..199: uniform 95 blobs, median coverage 3.5; design prior 9 blobs (callistemon and blends of small trees
 // with large leaves), median 0.42; its free draws alone 2 blobs, median 0.34.
 TEST(Trees, DesignPriorDrawsFewLeafBlobs) {
   const LeafStats uniform = leaf_stats(trees(), Prior::kUniform);
   const LeafStats design = leaf_stats(trees(), Prior::kDesign);
   const LeafStats free = leaf_stats(TreesWithPresetWeight(0.0), Prior::kDesign);
+  std::printf("leaf blobs of 200: uniform %d (median %.2f), design %d (%.2f), free draws %d (%.2f)\n",
+              uniform.blobs, uniform.median, design.blobs, design.median, free.blobs, free.median);
   EXPECT_GT(uniform.blobs, 60);  // the bounds below fail on the uniform prior
   EXPECT_GT(uniform.median, 2.0);
   EXPECT_LE(design.blobs, 20);
