@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "containers_mesh.hpp"
+#include "prior_table.hpp"
 #include "procspace/models/geometry.hpp"
 #include "registry.hpp"
 
@@ -116,13 +117,6 @@ constexpr size_t kParamCount = std::size(kEntries);
 // The design prior (issue 12): optional parts are absent with the given probability, counts lean to
 // integers, thicknesses are log-uniform; a free draw then has a coherent handful of parts, rarely all.
 using Kind = ParamPrior::Kind;
-constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
-struct PriorEntry {
-  std::string_view name;
-  Kind kind;
-  double lo, hi;                // kNone: the parameter's range
-  double absent, absent_value;  // absent_value kNone: the minimum
-};
 constexpr PriorEntry kPriors[] = {
     {"body.radius_bottom", Kind::kUniform, 0.08, 0.4, 0, kNone},
     {"body.radius_lower", Kind::kUniform, 0.08, 0.4, 0, kNone},
@@ -717,12 +711,7 @@ class ContainersModel : public ProceduralModel {
     std::vector<Param> params;
     for (const Entry& e : kEntries)
       params.push_back({std::string(e.name), e.min, e.max, e.value, std::string(e.description)});
-    for (const PriorEntry& q : kPriors) {
-      ParamPrior& prior = params[find_entry(q.name)].prior;
-      prior.kind = q.kind;
-      prior.lo = q.lo, prior.hi = q.hi;
-      prior.absent = q.absent, prior.absent_value = q.absent_value;
-    }
+    apply_priors(params, kPriors);
     for (const auto& [name, needs] : kNeeds) params[find_entry(name)].prior.needs = needs;
     return ParamSpec(std::move(params));
   }

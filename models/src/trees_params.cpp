@@ -1,5 +1,7 @@
 #include "trees_params.hpp"
 
+#include "prior_table.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -801,13 +803,6 @@ Preset to_preset(const Sapling& s) {
 // splits, lobes, clones, pruning, leaves) are absent with the given probability. Free draws then show trunk,
 // branches and leaves.
 using Kind = ParamPrior::Kind;
-constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
-struct PriorEntry {
-  std::string_view name;
-  Kind kind;
-  double lo, hi;                // kNone: the parameter's range
-  double absent, absent_value;  // absent_value kNone: the minimum
-};
 constexpr PriorEntry kPriors[] = {
     {"tree.base_size", Kind::kUniform, 0.05, 0.6, 0, kNone},
     {"tree.scale", Kind::kLogUniform, 8, 16, 0, kNone},
@@ -903,12 +898,7 @@ const ParamSpec& tree_spec() {
     visit(aspen, [&](const char* name, double lo, double hi, const char* desc, float& v) {
       params.push_back({name, lo, hi, static_cast<double>(v), desc});
     });
-    for (const PriorEntry& q : kPriors) {
-      const auto it =
-          std::find_if(params.begin(), params.end(), [&](const Param& p) { return p.name == q.name; });
-      if (it == params.end()) throw ParamError(fmt::format("trees prior: unknown parameter '{}'", q.name));
-      it->prior = {q.kind, q.lo, q.hi, q.absent, q.absent_value};
-    }
+    apply_priors(params, kPriors);
     return ParamSpec(std::move(params));
   }();
   return spec;
