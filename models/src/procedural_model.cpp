@@ -159,6 +159,7 @@ const std::vector<std::unique_ptr<ProceduralModel>>& registry() {
     std::vector<std::unique_ptr<ProceduralModel>> m;
     m.push_back(make_containers());
     m.push_back(make_trees());
+    for (const auto& model : m) model->design_prior().validate();  // a bad mixture fails at registration
     return m;
   }();
   return models;

@@ -94,6 +94,32 @@ TEST_F(SamplingCli, SampleRejectsBadOptionsNamingThem) {
   const RunResult missing = run_procspace("ctree-plot " + path("nothing") + " --out " + path("c.png"));
   EXPECT_EQ(missing.code, 2) << missing.output;
   EXPECT_NE(missing.output.find("nothing"), std::string::npos) << missing.output;
+  const RunResult no_store =
+      run_procspace("sample containers --target 8 --kde-fraction 0.5 --out " + path("ds"));
+  EXPECT_EQ(no_store.code, 2) << no_store.output;
+  EXPECT_NE(no_store.output.find("--kde-landmarks"), std::string::npos) << no_store.output;
+  EXPECT_FALSE(fs::exists(path("ds")));
+}
+
+// Issue 12: the pool's prior and its share of landmark-KDE draws are recorded, and ctree-plot redraws them.
+TEST_F(SamplingCli, SampleDrawsPartOfThePoolFromTheLandmarkKde) {
+  const std::string store = path("landmarks.sqlite"), dataset = path("kde");
+  ASSERT_EQ(run_procspace("map containers --landmarks " + store + " --out " + path("map.png")).code, 0);
+  const RunResult r = run_procspace("sample containers --target 6 --max-iter 2 --kde-landmarks " + store +
+                                    " --kde-fraction 0.5 --out " + dataset);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("design prior, 50% KDE draws"), std::string::npos) << r.output;
+  const nlohmann::json pool = nlohmann::json::parse(slurp(fs::path(dataset) / "manifest.json")).at("pool");
+  EXPECT_EQ(pool.at("prior"), "design");
+  EXPECT_DOUBLE_EQ(pool.at("kde_fraction").get<double>(), 0.5);
+  EXPECT_EQ(pool.at("kde_landmarks"), store);
+  const RunResult plot = run_procspace("ctree-plot " + dataset + " --thumbnails 3 --out " + path("k.png"));
+  EXPECT_EQ(plot.code, 0) << plot.output;
+  const RunResult uniform =
+      run_procspace("sample containers --target 6 --max-iter 1 --prior uniform --out " + path("u"));
+  ASSERT_EQ(uniform.code, 0) << uniform.output;
+  EXPECT_EQ(nlohmann::json::parse(slurp(fs::path(path("u")) / "manifest.json")).at("pool").at("prior"),
+            "uniform");
 }
 
 }  // namespace

@@ -144,6 +144,9 @@ TEST(DesignPrior, SpecRejectsPriorsOutsideTheRange) {
   p[3].prior.needs = "body.size";  // has no absent mass
   EXPECT_THROW(ParamSpec{p}, ParamError);
   EXPECT_THROW(parse_prior("flat"), ParamError);
+  DesignPrior mixture;
+  mixture.blend = 1.5;
+  EXPECT_THROW(mixture.validate(), ParamError);
 }
 
 // Optional parts of a Containers draw: panels, rods, handles, bail, lid (thresholds where each appears).
