@@ -1,9 +1,9 @@
 // A small untrained bundle for the Containers model (random weights, params-only inputs), written to a
 // folder, so explorer tests need no training run.
 #pragma once
-#include <random>
 #include <string>
 
+#include "common/random_bundle.hpp"
 #include "procspace/models/procedural_model.hpp"
 #include "procspace/train/bundle.hpp"
 
@@ -17,27 +17,7 @@ inline train::Bundle make_test_bundle(uint64_t seed = 7) {
   b.inputs = train::InputMode::kParams;
   b.denoise = train::DenoiseMode::kNone;
   b.architecture = train::Architecture::from_input(int(spec.size()), 0, 3);
-  const train::Architecture& a = b.architecture;
-  b.input_mean = Eigen::VectorXf::Constant(a.input_dim(), 0.5f);
-  b.input_scale = Eigen::VectorXf::Constant(a.input_dim(), 0.3f);
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<float> normal(0.0f, 1.0f);
-  auto layer = [&](int in, int out, train::Activation act) {
-    train::DenseLayer l;
-    l.weight = Eigen::MatrixXf::NullaryExpr(out, in, [&] { return normal(rng) / std::sqrt(float(in)); });
-    l.bias = Eigen::VectorXf::NullaryExpr(out, [&] { return 0.1f * normal(rng); });
-    l.activation = act;
-    return l;
-  };
-  using train::Activation;
-  b.encoder = {layer(a.input_dim(), a.h1, Activation::kTanh), layer(a.h1, a.h2, Activation::kTanh),
-               layer(a.h2, a.code, Activation::kTanh)};
-  b.decoder = {layer(a.code, a.h2, Activation::kTanh), layer(a.h2, a.h1, Activation::kTanh),
-               layer(a.h1, a.input_dim(), Activation::kLinear)};
-  b.latent_min = Eigen::VectorXf::Constant(a.code, -0.8f);
-  b.latent_max = Eigen::VectorXf::Constant(a.code, 0.8f);
-  b.history.push_back({"finetune", 1, 1.0, -1.0});
-  b.validate();
+  procspace::testing::fill_random_weights(b, seed);
   return b;
 }
 

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <limits>
-#include <random>
 
+#include "common/random_bundle.hpp"
 #include "procspace/models/error.hpp"
 #include "procspace/models/procedural_model.hpp"
 #include "procspace/sampling/sampler.hpp"
@@ -33,26 +33,7 @@ Bundle tiny_bundle(uint64_t seed = 3) {
   int width = 0;
   for (const FeatureBlock& block : b.feature_source.layout) width += static_cast<int>(block.size);
   b.architecture = Architecture::from_input(static_cast<int>(spec.size()), width, 3);
-  const Architecture& a = b.architecture;
-  b.input_mean = Eigen::VectorXf::Constant(a.input_dim(), 0.5f);
-  b.input_scale = Eigen::VectorXf::Constant(a.input_dim(), 0.3f);
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<float> normal(0.0f, 1.0f);
-  auto layer = [&](int in, int out, Activation act) {
-    DenseLayer l;
-    l.weight = Eigen::MatrixXf::NullaryExpr(out, in, [&] { return normal(rng) / std::sqrt(float(in)); });
-    l.bias = Eigen::VectorXf::NullaryExpr(out, [&] { return 0.1f * normal(rng); });
-    l.activation = act;
-    return l;
-  };
-  b.encoder = {layer(a.input_dim(), a.h1, Activation::kTanh), layer(a.h1, a.h2, Activation::kTanh),
-               layer(a.h2, a.code, Activation::kTanh)};
-  b.decoder = {layer(a.code, a.h2, Activation::kTanh), layer(a.h2, a.h1, Activation::kTanh),
-               layer(a.h1, a.input_dim(), Activation::kLinear)};
-  b.latent_min = Eigen::VectorXf::Constant(a.code, -0.8f);
-  b.latent_max = Eigen::VectorXf::Constant(a.code, 0.8f);
-  b.history.push_back({"finetune", 1, 1.0, -1.0});
-  b.validate();
+  procspace::testing::fill_random_weights(b, seed);
   return b;
 }
 
