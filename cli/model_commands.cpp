@@ -48,6 +48,7 @@ void print_params(const std::string& name, bool json) {
     if (p.prior.kind == ParamPrior::Kind::kCount) prior["snap"] = p.prior.snap;
     if (p.prior.absent > 0.0)
       prior["absent"] = {{"probability", p.prior.absent}, {"value", p.absent_value()}};
+    if (!p.prior.needs.empty()) prior["needs"] = p.prior.needs;
     j["params"].push_back({{"name", p.name},
                            {"min", p.min},
                            {"max", p.max},
