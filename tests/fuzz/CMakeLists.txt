@@ -1,0 +1,36 @@
+# libFuzzer targets, one per parser (PROCSPACE_FUZZ, clang only; run with scripts/fuzz). Each fuzz_<name>.cpp
+# is one executable bin/fuzz_<name>; its seeds are corpus/fuzz_<name>/.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "PROCSPACE_FUZZ needs clang (libFuzzer): CC=clang-14 CXX=clang++-14")
+endif()
+
+find_package(SQLite3 REQUIRED)
+
+# The torch-free sources of train, study and the explorer's session file, compiled here: procspace_train
+# depends on the LibTorch plugin and procspace_explorer on Qt, neither of which the parsers need.
+add_library(procspace_fuzz_loaders STATIC
+  ${PROJECT_SOURCE_DIR}/train/src/bundle.cpp ${PROJECT_SOURCE_DIR}/train/src/train_options.cpp
+  ${PROJECT_SOURCE_DIR}/train/src/training_data.cpp ${PROJECT_SOURCE_DIR}/study/src/study.cpp
+  ${PROJECT_SOURCE_DIR}/study/src/study_db.cpp ${PROJECT_SOURCE_DIR}/explorer/src/session.cpp)
+target_include_directories(procspace_fuzz_loaders PUBLIC
+  ${PROJECT_SOURCE_DIR}/train/include ${PROJECT_SOURCE_DIR}/study/include ${PROJECT_SOURCE_DIR}/explorer/include
+  PRIVATE ${PROJECT_SOURCE_DIR}/train/src)
+target_link_libraries(procspace_fuzz_loaders PUBLIC procspace::sampling fmt::fmt nlohmann_json::nlohmann_json
+                      SQLite::SQLite3)
+target_compile_definitions(procspace_fuzz_loaders PRIVATE
+  PROCSPACE_BUNDLES_DIR="${PROJECT_SOURCE_DIR}/data/bundles")
+
+file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
+foreach(source ${fuzz_sources})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE procspace_fuzz_loaders)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endforeach()
+
+# Writes the seeds that need the library to make (dataset, bundle, databases): make_seeds OUT_DIR.
+add_executable(make_fuzz_seeds ${CMAKE_CURRENT_SOURCE_DIR}/make_seeds.cpp)
+target_link_libraries(make_fuzz_seeds PRIVATE procspace_fuzz_loaders)
+set_target_properties(make_fuzz_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
