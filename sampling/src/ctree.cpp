@@ -215,8 +215,12 @@ std::vector<size_t> weighted_sample(const std::vector<double>& weights, size_t c
 
 namespace {
 
+// Quoted when parse_newick would not read it back as written: Newick punctuation, or any blank (isspace: also
+// \f and \v, which the reader skips before a label; found by tests/fuzz/fuzz_newick).
 bool needs_quotes(const std::string& label) {
-  return label.find_first_of("()[]',:; \t\r\n") != std::string::npos;
+  return std::any_of(label.begin(), label.end(), [](unsigned char c) {
+    return std::string_view("()[]',:;").find(char(c)) != std::string_view::npos || std::isspace(c);
+  });
 }
 
 std::string quoted(const std::string& label) {

@@ -7,6 +7,7 @@
 
 #include "fuzz_support.hpp"
 #include "procspace/explorer/session.hpp"
+#include "procspace/features/textons.hpp"
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/mesh_io.hpp"
 #include "procspace/models/npy.hpp"
@@ -147,6 +148,14 @@ int main(int argc, char** argv) {
 
   for (const std::string& name : model_names())
     seed("fuzz_study", name + ".json", study::to_json(study::default_study(name)));
+
+  {
+    TextonDictionary dictionary;
+    for (int i = 0; i < 2 * dictionary.filters; ++i) dictionary.centers.push_back(0.01f * float(i));
+    dictionary.source = "fuzz seed, 2 textons";
+    write_texton_dictionary(dictionary, work + "/textons.json");
+    seed("fuzz_textons", "two.json", read_file(work + "/textons.json"));
+  }
 
   explorer::Session session;
   session.bundle_path = "data/bundles/containers";

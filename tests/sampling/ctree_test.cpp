@@ -103,6 +103,15 @@ TEST(CTree, NewickRoundTrip) {
   EXPECT_EQ(to_newick(q), "('a b','it''s',(c,d));");
 }
 
+// Found by tests/fuzz/fuzz_newick: a label starting with a form feed was written unquoted and read back
+// without it.
+TEST(CTree, NewickQuotesEveryBlank) {
+  const CTree t = parse_newick("(('\f0','a\vb'),c);");
+  EXPECT_EQ(t.labels, (std::vector<std::string>{"\f0", "a\vb", "c"}));
+  EXPECT_EQ(to_newick(t), "(('\f0','a\vb'),c);");
+  EXPECT_EQ(parse_newick(to_newick(t)).labels, t.labels);
+}
+
 TEST(CTree, NewickErrorsNamePosition) {
   for (const char* bad :
        {"(a,b", "(a,b);x", "(a,,b);", "(a,b));", "(a,a);", "((a),b);", "a;", "(a:,b);", ""}) {
