@@ -31,6 +31,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(SQLiteCpp REQUIRED)  # storage/; found here so that every folder sees the imported target
 find_package(PkgConfig REQUIRED)
 
 # procspace_add_library(<folder> SOURCES ... PUBLIC_DEPS ... PRIVATE_DEPS ...): procspace_<folder>, alias procspace::<folder>.
@@ -45,8 +46,9 @@ function(procspace_add_library folder)
   target_link_libraries(procspace_${folder} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
 endfunction()
 
-# Dependencies run one way: models <- features <- sampling <- train <- study <- explorer, cli.
-foreach(folder models features sampling train study explorer cli)
+# Dependencies run one way: models <- features <- sampling <- train <- study <- explorer, cli; storage (SQLite)
+# sits on models, under sampling and study.
+foreach(folder models storage features sampling train study explorer cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
     add_subdirectory(${folder})
   endif()

@@ -1,9 +1,8 @@
 # The Qt6 explorer: a library of view models, workers and widgets, and a thin procspace-explorer executable.
 find_package(Qt6 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets)
-find_package(SQLite3 REQUIRED)
 procspace_add_library(explorer
   PUBLIC_DEPS procspace::train procspace::sampling procspace::study Qt6::Core Qt6::Gui Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets
-  PRIVATE_DEPS procspace::features fmt::fmt nlohmann_json::nlohmann_json SQLite::SQLite3)
+  PRIVATE_DEPS procspace::features fmt::fmt nlohmann_json::nlohmann_json)
 # AUTOMOC finds Q_OBJECT in the public headers only when they are part of the target.
 file(GLOB explorer_headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/procspace/explorer/*.hpp)
 target_sources(procspace_explorer PRIVATE ${explorer_headers})

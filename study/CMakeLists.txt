@@ -1,8 +1,7 @@
 # User-study operator tooling (Yumer et al. 2015, "User Study"): study files, counterbalancing, the study
 # database (SQLite, shared with the explorer's interaction log), simulated participants and the report. No Qt.
-find_package(SQLite3 REQUIRED)
 procspace_add_library(study
   PUBLIC_DEPS procspace::models
-  PRIVATE_DEPS procspace::train procspace::sampling procspace::features fmt::fmt nlohmann_json::nlohmann_json
-               SQLite::SQLite3)
+  PRIVATE_DEPS procspace::train procspace::sampling procspace::features procspace::storage fmt::fmt
+               nlohmann_json::nlohmann_json)
 target_compile_definitions(procspace_study PRIVATE PROCSPACE_BUNDLES_DIR="${PROJECT_SOURCE_DIR}/data/bundles")

@@ -9,7 +9,7 @@ target_compile_definitions(procspace_test_common PUBLIC
   PROCSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PROCSPACE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 # One test binary per library folder: tests/<folder>/*_test.cpp -> procspace_<folder>_tests.
-foreach(folder models features sampling train study explorer cli)
+foreach(folder models storage features sampling train study explorer cli)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
   list(FILTER sources EXCLUDE REGEX "/features/qt_coexistence_test\\.cpp$")  # built alone below, with Qt6
   if(sources AND (TARGET procspace_${folder} OR folder STREQUAL "cli"))

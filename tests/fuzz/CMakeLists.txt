@@ -4,8 +4,6 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "PROCSPACE_FUZZ needs clang (libFuzzer): CC=clang-14 CXX=clang++-14")
 endif()
 
-find_package(SQLite3 REQUIRED)
-
 # The torch-free sources of train, study and the explorer's session file, compiled here: procspace_train
 # depends on the LibTorch plugin and procspace_explorer on Qt, neither of which the parsers need.
 add_library(procspace_fuzz_loaders STATIC
@@ -15,8 +13,8 @@ add_library(procspace_fuzz_loaders STATIC
 target_include_directories(procspace_fuzz_loaders PUBLIC
   ${PROJECT_SOURCE_DIR}/train/include ${PROJECT_SOURCE_DIR}/study/include ${PROJECT_SOURCE_DIR}/explorer/include
   PRIVATE ${PROJECT_SOURCE_DIR}/train/src)
-target_link_libraries(procspace_fuzz_loaders PUBLIC procspace::sampling fmt::fmt nlohmann_json::nlohmann_json
-                      SQLite::SQLite3)
+target_link_libraries(procspace_fuzz_loaders PUBLIC procspace::sampling procspace::storage fmt::fmt
+                      nlohmann_json::nlohmann_json)
 target_compile_definitions(procspace_fuzz_loaders PRIVATE
   PROCSPACE_BUNDLES_DIR="${PROJECT_SOURCE_DIR}/data/bundles")
 

@@ -183,6 +183,25 @@ TEST(KdeLandmarkStore, ForeignFilesAreRefusedUntouched) {
   EXPECT_FALSE(std::filesystem::exists(path));
 }
 
+// Another writer holds the lock past the busy timeout: the error says so, it does not call the file foreign.
+TEST(KdeLandmarkStore, ALockedStoreSaysItIsLocked) {
+  const std::string path = temp_db("locked");
+  { LandmarkStore store(path); }
+  sqlite3* holder = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &holder), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(holder, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  try {
+    LandmarkStore store(path, StoreAccess::kReadOnly);
+    ADD_FAILURE() << "a locked store opened";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("database is locked"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find("not a landmark database"), std::string::npos) << e.what();
+  }
+  sqlite3_exec(holder, "COMMIT", nullptr, nullptr, nullptr);
+  sqlite3_close(holder);
+  std::filesystem::remove(path);
+}
+
 TEST(KdeLandmarkStore, ReadOnlyListsAndNeverWrites) {
   const ThreeParams m;
   const std::string path = temp_db("read_only");

@@ -3,13 +3,16 @@
 // table, so a study and its log are one file. Schema version in study_meta.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "procspace/study/study.hpp"
 
-struct sqlite3;
+namespace procspace::storage {
+class SqliteFile;
+}
 
 namespace procspace::study {
 
@@ -72,8 +75,8 @@ class StudyDb {
  public:
   // kReadWrite opens or creates the file (WAL) and its tables; an existing interaction log gains the study
   // columns. A file that is not a study database (another SQLite database, garbage) is a FormatError that
-  // says so, and is left untouched. Throws IoError naming the file and SQLite's message, FormatError for a
-  // newer schema version.
+  // says so, and is left untouched. Throws IoError naming the file and SQLite's message ("database is
+  // locked"), FormatError for a newer schema version. Every method throws IoError for an SQLite failure.
   explicit StudyDb(const std::string& path, DbAccess access = DbAccess::kReadWrite);
   ~StudyDb();
   StudyDb(const StudyDb&) = delete;
@@ -114,11 +117,8 @@ class StudyDb {
   std::vector<Answer> answers() const;
 
  private:
-  void exec(const std::string& sql) const;
-  template <class Fn>
-  void transaction(Fn&& fn);
   std::string path_;
-  sqlite3* db_ = nullptr;
+  std::unique_ptr<storage::SqliteFile> file_;
 };
 
 // Checks the rows against the study they belong to: group indices and names, task indices and kinds,

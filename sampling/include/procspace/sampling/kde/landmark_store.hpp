@@ -3,12 +3,15 @@
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "procspace/models/procedural_model.hpp"
 
-struct sqlite3;
+namespace procspace::storage {
+class SqliteFile;
+}
 
 namespace procspace::kde {
 
@@ -33,8 +36,9 @@ enum class StoreAccess { kReadWrite, kReadOnly };
 class LandmarkStore {
  public:
   // Opens the database; kReadWrite creates it (and its tables) when the file is new or empty. Throws IoError
-  // if it cannot be opened, FormatError if it is not a landmark store of a known version: another SQLite
-  // database or garbage is refused before anything is written to it.
+  // with SQLite's reason if it cannot be opened or read ("database is locked"), FormatError if it is not a
+  // landmark store of a known version: another SQLite database or garbage is refused before anything is
+  // written to it. Every method throws IoError for an SQLite failure.
   explicit LandmarkStore(const std::string& path, StoreAccess access = StoreAccess::kReadWrite);
   ~LandmarkStore();
   LandmarkStore(const LandmarkStore&) = delete;
@@ -59,9 +63,7 @@ class LandmarkStore {
   size_t count(const std::string& model) const;
 
  private:
-  sqlite3* db_ = nullptr;
-  std::string path_;
-  void exec(const std::string& sql) const;
+  std::unique_ptr<storage::SqliteFile> file_;
   int64_t insert(const ProceduralModel& model, const Params& raw, LandmarkSource source,
                  const std::string& name);
 };
