@@ -16,6 +16,10 @@ namespace procspace {
 
 inline constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
 
+struct PriorRange {
+  double lo, hi;  // kNone: the parameter's range
+};
+
 struct PriorEntry {
   std::string_view name;
   ParamPrior::Kind kind;

@@ -1,6 +1,7 @@
 // Parameters of the Trees rule set: Weber & Penn 1995 made continuous as in Talton et al. 2008 section 6.1.
 #pragma once
 #include <array>
+#include <string>
 #include <vector>
 
 #include "procspace/models/procedural_model.hpp"
@@ -35,8 +36,14 @@ struct TreeParams {
 const ParamSpec& tree_spec();
 // Raw values in spec order -> struct (no validation: the caller validates against tree_spec()).
 TreeParams unpack(const Params& raw);
-// Weber & Penn's published species mapped onto the continuous parameters.
+// A preset holding t under the spec's names; values outside a parameter's range are clamped to it (only
+// sapling presets have such values).
+Preset to_preset(const std::string& name, const std::string& description, TreeParams t);
+
+// Weber & Penn's published species and Blender sapling's presets mapped onto the continuous parameters
+// (trees_species.cpp); W&P's quaking aspen gives the spec's defaults.
 const std::vector<Preset>& tree_presets();
+TreeParams quaking_aspen();
 // Species mixture and its weights (the per-parameter priors are in tree_spec()).
 const DesignPrior& tree_design_prior();
 
