@@ -8,3 +8,10 @@ foreach(src ${benches})
                                         $<TARGET_NAME_IF_EXISTS:procspace::train> benchmark::benchmark fmt::fmt)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endforeach()
+
+# The C-tree report tables (docs/BENCHMARKS.md, docs/RESULTS.md) recover the tests' random trees.
+if(TARGET procspace_test_common)
+  add_executable(ctree_report ctree_report.cpp)
+  target_link_libraries(ctree_report PRIVATE procspace::features procspace::sampling procspace_test_common)
+  set_target_properties(ctree_report PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()

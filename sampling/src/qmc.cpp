@@ -78,7 +78,7 @@ class MaxCutSolver {
     adj_[size_t(u)].push_back(v);
     adj_[size_t(v)].push_back(u);
   }
-  // Removes artificial leaves xa, xb and joins their neighbours (notes step 5).
+  // Removes artificial leaves xa, xb and joins their neighbours (Snir & Rao 2010: the merge of two subtrees).
   void join(int xa, int xb);
   // +1 / -1 side per local taxon.
   Eigen::VectorXd best_cut(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad);
@@ -399,6 +399,8 @@ void MaxCutSolver::solve(std::vector<int> taxa, std::vector<Quartet> quartets) {
   } else {
     const auto size = static_cast<Eigen::Index>(s);
     Eigen::MatrixXd good = Eigen::MatrixXd::Zero(size, size), bad = Eigen::MatrixXd::Zero(size, size);
+    // Snir & Rao 2010: ab|cd adds w to the bad edges a-b, c-d (keep together) and to the good a-c, a-d, b-c,
+    // b-d (cut them).
     for (const Quartet& q : quartets) {
       const int a = local_[size_t(q.a)], b = local_[size_t(q.b)], c = local_[size_t(q.c)],
                 d = local_[size_t(q.d)];
@@ -414,7 +416,8 @@ void MaxCutSolver::solve(std::vector<int> taxa, std::vector<Quartet> quartets) {
     const Eigen::VectorXd x = best_cut(good, bad);
     for (size_t i = 0; i < s; ++i) in_first[i] = x(Eigen::Index(i)) > 0 ? 1 : 0;
   }
-  // Artificial taxa: x_first stands for the second side inside the first subproblem, and vice versa.
+  // Snir & Rao 2010's artificial taxa: x_first stands for the second side inside the first subproblem, and
+  // vice versa; a 3-1 quartet keeps its three with the lone taxon replaced, a 4-0 one goes down unchanged.
   const int x_first = new_node(), x_second = new_node();
   std::vector<int> first, second;
   for (size_t i = 0; i < s; ++i) (in_first[i] ? first : second).push_back(taxa[i]);

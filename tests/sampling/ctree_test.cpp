@@ -3,8 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <numeric>
 #include <random>
 #include <set>
@@ -12,9 +10,7 @@
 
 #include "common/random_trees.hpp"
 #include "common/robinson_foulds.hpp"
-#include "procspace/features/shape_context.hpp"
 #include "procspace/models/error.hpp"
-#include "procspace/models/npy.hpp"
 #include "procspace/sampling/ctree.hpp"
 #include "procspace/sampling/ctree_plot.hpp"
 
@@ -202,61 +198,6 @@ TEST(CTree, PointsOnALineGiveACaterpillar) {
   }
   const std::vector<int> depth = leaf_depths(root_at_center(tree));
   EXPECT_GE(*std::max_element(depth.begin(), depth.end()), kN / 2 - 1);
-}
-
-// The table of docs/RESULTS.md "## Sampling (issue 4)": C-tree depth and quartet margins on tree metrics,
-// uniform points and (PROCSPACE_FEATURES_NPY=dataset/features.npy, chi-square) real features. Run with
-// --gtest_also_run_disabled_tests --gtest_filter='*TreeShapeOfDistances*'.
-TEST(CTree, DISABLED_TreeShapeOfDistances) {
-  constexpr size_t kN = 1000;
-  constexpr auto kSize = static_cast<Eigen::Index>(kN);
-  const auto report = [](const std::string& name, const Eigen::MatrixXf& d) {
-    const std::vector<int> depth = leaf_depths(build_ctree(d).tree);
-    const double mean = std::accumulate(depth.begin(), depth.end(), 0.0) / double(depth.size());
-    std::mt19937_64 rng(3);
-    std::vector<double> margins;
-    const auto n = uint64_t(d.rows());
-    for (int k = 0; k < 20000; ++k) {
-      const int t[4] = {int(rng() % n), int(rng() % n), int(rng() % n), int(rng() % n)};
-      if (t[0] == t[1] || t[0] == t[2] || t[0] == t[3] || t[1] == t[2] || t[1] == t[3] || t[2] == t[3])
-        continue;
-      margins.push_back(four_point_quartet(t[0], t[1], t[2], t[3], d).weight);
-    }
-    std::nth_element(margins.begin(), margins.begin() + std::ptrdiff_t(margins.size() / 2), margins.end());
-    std::printf("| %s | %lld | %.1f | %d | %.2f |\n", name.c_str(), static_cast<long long>(d.rows()), mean,
-                *std::max_element(depth.begin(), depth.end()), margins[margins.size() / 2]);
-  };
-  std::printf("| distances | n | mean depth | max depth | median quartet margin |\n");
-  {
-    const test::RandomTree r = test::random_binary_tree(kN, 4);
-    const std::vector<double> t = test::tree_metric(r);
-    Eigen::MatrixXf d(kSize, kSize);
-    for (size_t i = 0; i < kN * kN; ++i) d(Eigen::Index(i / kN), Eigen::Index(i % kN)) = float(t[i]);
-    report("random binary tree metric", d);
-  }
-  for (int dim : {1, 2, 8}) {
-    std::mt19937_64 rng(5);
-    std::uniform_real_distribution<float> u;
-    Eigen::MatrixXf x(kSize, dim);
-    for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = u(rng);
-    Eigen::MatrixXf d(kSize, kSize);
-    for (Eigen::Index i = 0; i < d.rows(); ++i)
-      for (Eigen::Index j = 0; j < d.cols(); ++j) d(i, j) = (x.row(i) - x.row(j)).norm();
-    report("uniform points in [0,1]^" + std::to_string(dim), d);
-  }
-  if (const char* path = std::getenv("PROCSPACE_FEATURES_NPY")) {
-    const NpyArray f = read_npy(path);
-    const size_t n = std::min(kN, f.rows);
-    Eigen::MatrixXf d(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-    for (size_t i = 0; i < n; ++i)
-      for (size_t j = 0; j < n; ++j)
-        d(Eigen::Index(i), Eigen::Index(j)) =
-            chi_square_distance(std::vector<float>(f.data.begin() + std::ptrdiff_t(i * f.cols),
-                                                   f.data.begin() + std::ptrdiff_t((i + 1) * f.cols)),
-                                std::vector<float>(f.data.begin() + std::ptrdiff_t(j * f.cols),
-                                                   f.data.begin() + std::ptrdiff_t((j + 1) * f.cols)));
-    report(path, d);
-  }
 }
 
 }  // namespace

@@ -1,9 +1,8 @@
-// Quartets MaxCut recovers known trees from their quartets (notes/algorithms.md: the first test).
+// Quartets MaxCut recovers known trees from their quartets: with every induced quartet of a binary tree it
+// returns that tree (Snir & Rao 2010), and it degrades gracefully on sampled or flipped quartets.
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
-#include <cstdio>
 #include <numeric>
 #include <random>
 
@@ -115,32 +114,6 @@ TEST(Qmc, TenPercentFlippedQuartetsGiveSmallError) {
     const UnrootedTree tree = quartets_maxcut(30, quartets);
     EXPECT_LE(test::normalized_robinson_foulds(tree.adjacency, truth.adjacency, 30), 0.1) << "seed " << seed;
   }
-}
-
-// The table of docs/BENCHMARKS.md "## C-tree": how the quartet count (per_taxon_log2) affects recovery and
-// time. Run with --gtest_also_run_disabled_tests --gtest_filter='*QuartetCountSweep*'.
-TEST(Qmc, DISABLED_QuartetCountSweep) {
-  std::printf("| n | per_taxon_log2 | quartets | exact (of 4) | mean normalized RF | mean s |\n");
-  for (size_t n : {200, 500, 1000})
-    for (double per_taxon_log2 : {3.0, 6.0, 12.0, 24.0}) {
-      size_t exact = 0, count = 0;
-      double rf = 0.0, seconds = 0.0;
-      for (uint64_t seed : {4, 5, 6, 7}) {
-        const test::RandomTree truth = test::random_binary_tree(n, seed);
-        const Eigen::MatrixXf d = metric_matrix(truth);
-        const auto start = std::chrono::steady_clock::now();
-        const std::vector<Quartet> quartets =
-            sample_quartets(d, {.per_taxon_log2 = per_taxon_log2, .seed = seed});
-        const UnrootedTree tree = quartets_maxcut(n, quartets);
-        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        const double r = test::normalized_robinson_foulds(tree.adjacency, truth.adjacency, n);
-        exact += r == 0.0;
-        rf += r;
-        count = quartets.size();
-      }
-      std::printf("| %zu | %g | %zu | %zu | %.4f | %.2f |\n", n, per_taxon_log2, count, exact, rf / 4.0,
-                  seconds / 4.0);
-    }
 }
 
 // Contradictory input (random topologies and weights) still gives a valid binary tree at every cut size,

@@ -1,5 +1,6 @@
-// Quartets MaxCut (Snir & Rao 2010): an unrooted binary tree on n taxa from weighted quartets, by recursive
-// max cuts of the good/bad quartet graphs (notes/algorithms.md).
+// Quartets MaxCut (Snir & Rao, IEEE/ACM TCBB 2010; Yumer et al. 2015 [41] build the C-tree with it): an
+// unrooted binary tree on n taxa from weighted quartets, by recursive max cuts of the good/bad quartet
+// graphs.
 #pragma once
 #include <cstdint>
 #include <vector>
