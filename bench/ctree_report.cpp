@@ -21,15 +21,6 @@
 namespace procspace {
 namespace {
 
-Eigen::MatrixXf metric_matrix(const test::RandomTree& tree) {
-  const std::vector<double> d = test::tree_metric(tree);
-  const auto n = Eigen::Index(tree.n_leaves);
-  Eigen::MatrixXf m(n, n);
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = 0; j < n; ++j) m(i, j) = float(d[size_t(i * n + j)]);
-  return m;
-}
-
 // Random binary trees, edge lengths U[0.1, 1], noise-free tree metric, 4 seeds each; "mean s" is quartet
 // sampling + QMC, wall.
 void quartet_sweep() {
@@ -40,7 +31,7 @@ void quartet_sweep() {
       double rf = 0.0, seconds = 0.0;
       for (uint64_t seed : {4, 5, 6, 7}) {
         const test::RandomTree truth = test::random_binary_tree(n, seed);
-        const Eigen::MatrixXf d = metric_matrix(truth);
+        const Eigen::MatrixXf d = test::tree_metric_matrix(truth);
         const auto start = std::chrono::steady_clock::now();
         const std::vector<Quartet> quartets =
             sample_quartets(d, {.per_taxon_log2 = per_taxon_log2, .seed = seed});
@@ -76,7 +67,7 @@ void tree_shape() {
                 *std::max_element(depth.begin(), depth.end()), margins[margins.size() / 2]);
   };
   std::printf("| distances | n | mean depth | max depth | median quartet margin |\n");
-  report("random binary tree metric", metric_matrix(test::random_binary_tree(kN, 4)));
+  report("random binary tree metric", test::tree_metric_matrix(test::random_binary_tree(kN, 4)));
   for (int dim : {1, 2, 8}) {
     std::mt19937_64 rng(5);
     std::uniform_real_distribution<float> u;

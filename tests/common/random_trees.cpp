@@ -69,4 +69,13 @@ std::vector<double> tree_metric(const RandomTree& t) {
   return d;
 }
 
+Eigen::MatrixXf tree_metric_matrix(const RandomTree& tree) {
+  const std::vector<double> d = tree_metric(tree);
+  const auto n = Eigen::Index(tree.n_leaves);
+  Eigen::MatrixXf m(n, n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) m(i, j) = float(d[size_t(i * n + j)]);
+  return m;
+}
+
 }  // namespace procspace::test

@@ -1,5 +1,6 @@
 // Random unrooted binary trees with edge lengths and their tree metrics, for tests that must recover them.
 #pragma once
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
@@ -19,5 +20,6 @@ RandomTree random_binary_tree(size_t n_leaves, uint64_t seed, double min_length 
                               double max_length = 1.0);
 // n x n path-length distances between leaves (row-major).
 std::vector<double> tree_metric(const RandomTree& tree);
+Eigen::MatrixXf tree_metric_matrix(const RandomTree& tree);  // the same as an n x n float matrix
 
 }  // namespace procspace::test

@@ -138,11 +138,7 @@ TEST(CTree, WeightedSampleIsDistinctAndFollowsWeights) {
 
 TEST(CTree, BuildFromDistancesRecoversATreeMetric) {
   const test::RandomTree r = test::random_binary_tree(50, 9);
-  const std::vector<double> d = test::tree_metric(r);
-  Eigen::MatrixXf m(50, 50);
-  for (int i = 0; i < 50; ++i)
-    for (int j = 0; j < 50; ++j) m(i, j) = float(d[size_t(i * 50 + j)]);
-  const CTreeBuild build = build_ctree(m);
+  const CTreeBuild build = build_ctree(test::tree_metric_matrix(r));
   EXPECT_GT(build.quartet_count, 0u);
   EXPECT_EQ(test::robinson_foulds(to_unrooted(build.tree).adjacency, r.adjacency, 50), 0u);
 }

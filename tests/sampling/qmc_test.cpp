@@ -14,15 +14,6 @@
 namespace procspace {
 namespace {
 
-Eigen::MatrixXf metric_matrix(const test::RandomTree& tree) {
-  const std::vector<double> d = test::tree_metric(tree);
-  const auto n = Eigen::Index(tree.n_leaves);
-  Eigen::MatrixXf m(n, n);
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = 0; j < n; ++j) m(i, j) = float(d[size_t(i * n + j)]);
-  return m;
-}
-
 size_t rf_to_truth(const test::RandomTree& truth, const std::vector<Quartet>& quartets) {
   const UnrootedTree tree = quartets_maxcut(truth.n_leaves, quartets);
   tree.validate();
@@ -34,7 +25,7 @@ TEST(Qmc, AllInducedQuartetsGiveTheExactTree) {
   for (size_t n : {4, 5, 8, 13, 21, 30})
     for (uint64_t seed : {1, 2, 3}) {
       const test::RandomTree truth = test::random_binary_tree(n, seed);
-      const std::vector<Quartet> quartets = all_quartets(metric_matrix(truth));
+      const std::vector<Quartet> quartets = all_quartets(test::tree_metric_matrix(truth));
       EXPECT_EQ(rf_to_truth(truth, quartets), 0u) << "n = " << n << ", seed = " << seed;
     }
 }
@@ -46,7 +37,7 @@ TEST(Qmc, SampledInducedQuartetsGiveTheExactTree) {
   for (size_t n : {31, 48, 64, 100, 200})
     for (uint64_t seed : {4, 5, 6, 7, 8, 9}) {
       const test::RandomTree truth = test::random_binary_tree(n, seed);
-      const std::vector<Quartet> quartets = sample_quartets(metric_matrix(truth), {.seed = seed});
+      const std::vector<Quartet> quartets = sample_quartets(test::tree_metric_matrix(truth), {.seed = seed});
       EXPECT_EQ(rf_to_truth(truth, quartets), 0u) << "n = " << n << ", seed = " << seed;
     }
 }
@@ -56,7 +47,7 @@ TEST(Qmc, SampledInducedQuartetsGiveANearTreeAt500) {
   size_t exact = 0;
   for (uint64_t seed : {4, 5, 6, 7, 8, 9}) {
     const test::RandomTree truth = test::random_binary_tree(500, seed);
-    const std::vector<Quartet> quartets = sample_quartets(metric_matrix(truth), {.seed = seed});
+    const std::vector<Quartet> quartets = sample_quartets(test::tree_metric_matrix(truth), {.seed = seed});
     const size_t rf = rf_to_truth(truth, quartets);
     exact += rf == 0;
     EXPECT_LE(double(rf) / (2.0 * 497.0), 0.05) << "seed = " << seed;
@@ -70,7 +61,7 @@ TEST(Qmc, NoisyDistancesDegradeGracefully) {
   for (const auto& [sigma, bound] : {std::pair{0.01, 0.02}, std::pair{0.05, 0.08}, std::pair{0.10, 0.25}})
     for (uint64_t seed : {4, 5, 6}) {
       const test::RandomTree truth = test::random_binary_tree(200, seed);
-      Eigen::MatrixXf d = metric_matrix(truth);
+      Eigen::MatrixXf d = test::tree_metric_matrix(truth);
       std::mt19937_64 rng(seed);
       std::normal_distribution<double> normal;
       for (Eigen::Index i = 0; i < d.rows(); ++i)
@@ -86,8 +77,8 @@ TEST(Qmc, NoisyDistancesDegradeGracefully) {
 TEST(Qmc, ExhaustiveCutsRecoverSmallTrees) {
   for (uint64_t seed : {1, 2, 3}) {
     const test::RandomTree truth = test::random_binary_tree(12, seed);
-    const UnrootedTree tree =
-        quartets_maxcut(12, all_quartets(metric_matrix(truth)), {.random_starts = 0, .exhaustive_below = 12});
+    const UnrootedTree tree = quartets_maxcut(12, all_quartets(test::tree_metric_matrix(truth)),
+                                              {.random_starts = 0, .exhaustive_below = 12});
     EXPECT_EQ(test::robinson_foulds(tree.adjacency, truth.adjacency, 12), 0u) << "seed " << seed;
   }
 }
@@ -95,7 +86,7 @@ TEST(Qmc, ExhaustiveCutsRecoverSmallTrees) {
 TEST(Qmc, RandomThirtyPercentSubsetGivesSmallError) {
   for (uint64_t seed : {6, 7, 8}) {
     const test::RandomTree truth = test::random_binary_tree(30, seed);
-    std::vector<Quartet> quartets = all_quartets(metric_matrix(truth));
+    std::vector<Quartet> quartets = all_quartets(test::tree_metric_matrix(truth));
     std::mt19937_64 rng(seed);
     std::shuffle(quartets.begin(), quartets.end(), rng);
     quartets.resize(quartets.size() * 3 / 10);
@@ -107,7 +98,7 @@ TEST(Qmc, RandomThirtyPercentSubsetGivesSmallError) {
 TEST(Qmc, TenPercentFlippedQuartetsGiveSmallError) {
   for (uint64_t seed : {9, 10, 11}) {
     const test::RandomTree truth = test::random_binary_tree(30, seed);
-    std::vector<Quartet> quartets = all_quartets(metric_matrix(truth));
+    std::vector<Quartet> quartets = all_quartets(test::tree_metric_matrix(truth));
     std::mt19937_64 rng(seed);
     for (Quartet& q : quartets)
       if (rng() % 10 == 0) std::swap(q.b, q.c);  // ab|cd -> ac|bd, a wrong topology
