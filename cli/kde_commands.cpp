@@ -5,18 +5,23 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 
 #include "commands.hpp"
+#include "procspace/features/feature_extractor.hpp"
 #include "procspace/features/image.hpp"
 #include "procspace/features/renderer.hpp"
+#include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
 #include "procspace/models/procedural_model.hpp"
 #include "procspace/sampling/kde/csv.hpp"
 #include "procspace/sampling/kde/density.hpp"
-#include "procspace/sampling/kde/design_map.hpp"
 #include "procspace/sampling/kde/landmark_store.hpp"
+#include "procspace/sampling/kde/map_session.hpp"
+#include "procspace/sampling/kde/map_zoom.hpp"
+#include "procspace/train/plot.hpp"
 
 namespace procspace::cli {
 namespace {
@@ -209,76 +214,165 @@ Eigen::Vector2d parse_centre(const std::string& text) {
   }
 }
 
+// The model's landmarks from the store (seeded with the presets if it holds none of the model), or the
+// presets themselves without a store.
+Eigen::MatrixXd map_landmarks(const ProceduralModel& m, const std::string& store_path) {
+  if (!store_path.empty()) {
+    kde::LandmarkStore store(store_path);
+    if (store.count(m.name()) == 0) store.seed_presets(m);
+    return store.normalized(m);
+  }
+  Eigen::MatrixXd landmarks(static_cast<Eigen::Index>(m.presets().size()),
+                            static_cast<Eigen::Index>(m.spec().size()));
+  for (size_t i = 0; i < m.presets().size(); ++i) {
+    const std::vector<double> unit = m.spec().normalize(m.preset(m.presets()[i].name));
+    landmarks.row(static_cast<Eigen::Index>(i)) =
+        Eigen::Map<const Eigen::RowVectorXd>(unit.data(), static_cast<Eigen::Index>(unit.size()));
+  }
+  if (landmarks.rows() == 0) throw ParamError(fmt::format("model '{}' has no landmarks", m.name()));
+  return landmarks;
+}
+
+// The map as the explorer's Design map tab draws it: landmark dots (transient ones light), then the icons
+// rendered from their params at the three-quarter view, framed dark (landmarks) or light (transient).
+Image draw_map(const kde::MapSession& session, const kde::MapRefresh& refresh, const ProceduralModel& m,
+               int icon_px) {
+  const kde::Viewport& viewport = session.viewport();
+  Image image(static_cast<int>(viewport.width_px), static_cast<int>(viewport.height_px), 3, 255);
+  for (const kde::MapLandmark& l : session.map().landmarks())
+    draw_dot(image, session.to_screen(l.position), l.transient ? 170 : 90);
+  auto renderer = make_offscreen_renderer();
+  for (size_t i = 0; i < refresh.icons.size(); ++i) {
+    const kde::MapIcon& icon = refresh.icons[i];
+    fmt::print(stderr, "\rmap: rendering icon {}/{}", i + 1, refresh.icons.size());
+    const std::vector<double> unit(icon.params.data(), icon.params.data() + icon.params.size());
+    const Image thumb =
+        renderer->shaded(m.generate(m.spec().denormalize(unit)), three_quarter_view(), icon_px, icon_px);
+    blit_icon(image, thumb, static_cast<int>(std::lround(icon.screen.x())),
+              static_cast<int>(std::lround(icon.screen.y())), icon.transient ? 150 : 40);
+  }
+  fmt::print(stderr, "\n");
+  return image;
+}
+
+nlohmann::json refresh_json(const kde::MapSession& session, const kde::MapRefresh& r) {
+  nlohmann::json icons = nlohmann::json::array();
+  for (const kde::MapIcon& icon : r.icons)
+    icons.push_back(
+        {{"landmark", icon.landmark},
+         {"transient", icon.transient},
+         {"map", {icon.position.x(), icon.position.y()}},
+         {"screen", {icon.screen.x(), icon.screen.y()}},
+         {"params", std::vector<double>(icon.params.data(), icon.params.data() + icon.params.size())}});
+  return {{"centre", {session.centre().x(), session.centre().y()}},
+          {"zoom", session.zoom()},
+          {"viewport", {session.viewport().width_px, session.viewport().height_px}},
+          {"landmarks", session.map().permanent_count()},
+          {"transient", session.map().landmarks().size() - session.map().permanent_count()},
+          {"target", r.target},
+          {"refined", r.refined},
+          {"sampled", r.sampled},
+          {"failed_rounds", r.rounds},
+          {"exhausted", r.exhausted()},
+          {"icons", icons}};
+}
+
+// STEM.csv, STEM.json and STEM.png: mean feature distance of the icons to M(centre) at zoom 1, 2, 4, 8.
+void write_distance_vs_zoom(const std::string& stem, kde::MapSession& session, const ProceduralModel& m) {
+  auto extractor = make_feature_extractor(m.name(), FeatureOptions{});
+  const std::vector<kde::ZoomDistance> rows = kde::distance_vs_zoom(session, m, *extractor, {1, 2, 4, 8});
+  std::string csv =
+      "zoom,icons,transient,mean_feature_distance,sd_feature_distance,mean_param_distance,exhausted\n";
+  nlohmann::json json = nlohmann::json::array();
+  train::Series series{"mean chi-square feature distance to M(centre)", {}, {}, {40, 90, 200}};
+  for (const kde::ZoomDistance& z : rows) {
+    csv += fmt::format("{},{},{},{:.6f},{:.6f},{:.6f},{}\n", z.zoom, z.icons, z.transient, z.mean, z.sd,
+                       z.mean_params, z.exhausted ? 1 : 0);
+    json.push_back({{"zoom", z.zoom},
+                    {"icons", z.icons},
+                    {"transient", z.transient},
+                    {"mean_feature_distance", z.mean},
+                    {"sd_feature_distance", z.sd},
+                    {"mean_param_distance", z.mean_params},
+                    {"exhausted", z.exhausted}});
+    series.x.push_back(z.zoom);
+    series.y.push_back(z.mean);
+    fmt::print("zoom {:g}: {} icons ({} transient), mean feature distance {:.4f} (sd {:.4f}){}\n", z.zoom,
+               z.icons, z.transient, z.mean, z.sd, z.exhausted ? ", placement rounds ran out" : "");
+  }
+  write_file_atomically(stem + ".csv", csv);
+  write_file_atomically(
+      stem + ".json",
+      nlohmann::json(
+          {{"model", m.name()}, {"centre", {session.centre().x(), session.centre().y()}}, {"rows", json}})
+              .dump(2) +
+          "\n");
+  train::PlotOptions plot;
+  plot.log_x = true;
+  plot.title = fmt::format("{} design map: icons vs the model at the view centre, by zoom", m.name());
+  write_png(train::plot_lines({series}, plot), stem + ".png");
+}
+
 void add_map(CLI::App& app) {
   struct Args {
-    std::string model, out, centre, landmarks;
+    std::string model, out, centre, landmarks, json, distances;
+    long at = -1;
     double zoom = 1.0;
     int width = 800, height = 600, icon_px = 96;
-    size_t icons = 12;
+    size_t icons = 0;
     uint64_t seed = 1;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* sub =
-      add_command(app, "map", "the KDE design-space map (Talton et al. 2008 §5) with icons, as PNG", [a] {
+  CLI::App* sub = add_command(
+      app, "map", "the KDE design-space map (Talton et al. 2008 §5, 2009 §4) with icons, as PNG", [a] {
         const ProceduralModel& m = model(a->model);
         // The landmark store is read and, seeded with the presets, written: it is no output to refuse.
-        check_outputs({{"--landmarks", a->landmarks}}, {{"--out", a->out, OutputKind::kFile, {".png"}}});
-        const std::optional<Eigen::Vector2d> centre_arg =
-            a->centre.empty() ? std::nullopt : std::optional<Eigen::Vector2d>(parse_centre(a->centre));
+        check_outputs({{"--landmarks", a->landmarks}},
+                      {{"--out", a->out, OutputKind::kFile, {".png"}},
+                       {"--json", a->json, OutputKind::kFile, {".json"}},
+                       {"--distance-vs-zoom", a->distances.empty() ? "" : a->distances + ".csv"},
+                       {"--distance-vs-zoom", a->distances.empty() ? "" : a->distances + ".json"},
+                       {"--distance-vs-zoom", a->distances.empty() ? "" : a->distances + ".png"}});
         if (a->icon_px < 16 || a->icon_px > std::min(a->width, a->height))
           throw ParamError(fmt::format("--icon-px {} is outside [16, min(width, height)]", a->icon_px));
-        Eigen::MatrixXd landmarks;
-        if (!a->landmarks.empty()) {
-          kde::LandmarkStore store(a->landmarks);
-          if (store.count(m.name()) == 0) store.seed_presets(m);
-          landmarks = store.normalized(m);
-        } else {
-          landmarks.resize(static_cast<Eigen::Index>(m.presets().size()),
-                           static_cast<Eigen::Index>(m.spec().size()));
-          for (size_t i = 0; i < m.presets().size(); ++i) {
-            const std::vector<double> unit = m.spec().normalize(m.preset(m.presets()[i].name));
-            landmarks.row(static_cast<Eigen::Index>(i)) =
-                Eigen::Map<const Eigen::RowVectorXd>(unit.data(), static_cast<Eigen::Index>(unit.size()));
-          }
-        }
-        if (landmarks.rows() == 0) throw ParamError(fmt::format("model '{}' has no landmarks", m.name()));
+        const Eigen::MatrixXd landmarks = map_landmarks(m, a->landmarks);
         kde::MapOptions options;
         options.icon_px = a->icon_px;
         options.target_icons = a->icons;
         options.seed = a->seed;
-        kde::DesignMap map(std::make_shared<const kde::KernelDensity>(landmarks), options);
-        Eigen::Vector2d lo = map.landmarks()[0].position, hi = lo;
-        for (size_t i = 0; i < map.permanent_count(); ++i) {
-          lo = lo.cwiseMin(map.landmarks()[i].position);
-          hi = hi.cwiseMax(map.landmarks()[i].position);
-        }
-        const Eigen::Vector2d centre = centre_arg ? *centre_arg : Eigen::Vector2d(0.5 * (lo + hi));
-        const kde::Viewport viewport{static_cast<double>(a->width), static_cast<double>(a->height)};
-        const std::vector<kde::MapIcon> icons = map.visible_icons(centre, a->zoom, viewport);
-        Image image(a->width, a->height, 3, 255);
-        for (const kde::MapLandmark& l : map.landmarks())
-          draw_dot(image, map.to_screen(l.position, centre, a->zoom, viewport), l.transient ? 170 : 90);
-        auto renderer = make_offscreen_renderer();
-        for (size_t i = 0; i < icons.size(); ++i) {
-          fmt::print(stderr, "\rmap: rendering icon {}/{}", i + 1, icons.size());
-          const std::vector<double> unit(icons[i].params.data(),
-                                         icons[i].params.data() + icons[i].params.size());
-          const Image icon = renderer->shaded(m.generate(m.spec().denormalize(unit)), three_quarter_view(),
-                                              a->icon_px, a->icon_px);
-          blit_icon(image, icon, static_cast<int>(std::lround(icons[i].screen.x())),
-                    static_cast<int>(std::lround(icons[i].screen.y())), icons[i].transient ? 150 : 40);
-        }
-        fmt::print(stderr, "\n");
-        write_png(image, a->out);
-        fmt::print("{} landmarks ({} transient), {} icons -> {}\n", map.landmarks().size(),
-                   map.landmarks().size() - map.permanent_count(), icons.size(), a->out);
+        // The explorer's map for the same landmarks and seed (kde::MapSession, as its Design map tab).
+        auto session = [&] {
+          auto s = std::make_unique<kde::MapSession>(landmarks, options);
+          s->set_viewport(a->width, a->height);
+          if (a->at >= 0) {
+            if (a->at >= landmarks.rows())
+              throw ParamError(fmt::format("--at {}: the map has {} landmarks", a->at, landmarks.rows()));
+            s->set_view(s->map().landmarks()[static_cast<size_t>(a->at)].position, a->zoom);
+          } else {
+            s->set_view(a->centre.empty() ? s->centre() : parse_centre(a->centre), a->zoom);
+          }
+          return s;
+        };
+        const auto map = session();
+        const kde::MapRefresh refresh = map->refresh();
+        write_png(draw_map(*map, refresh, m, a->icon_px), a->out);
+        if (!a->json.empty()) write_file_atomically(a->json, refresh_json(*map, refresh).dump(2) + "\n");
+        fmt::print("{} landmarks ({} transient), {} icons of target {}{} -> {}\n",
+                   map->map().landmarks().size(),
+                   map->map().landmarks().size() - map->map().permanent_count(), refresh.icons.size(),
+                   refresh.target, refresh.exhausted() ? " (placement rounds ran out)" : "", a->out);
+        if (!a->distances.empty()) write_distance_vs_zoom(a->distances, *session(), m);
       });
   sub->add_option("model", a->model, "model name (containers, trees)")->required();
   sub->add_option("--out", a->out, "output PNG")->required();
-  sub->add_option("--center", a->centre, "view centre X,Y on the map plane (default: the landmarks' centre)");
+  auto* centre = sub->add_option("--center", a->centre,
+                                 "view centre X,Y on the map plane (default: the landmarks' centre)");
+  sub->add_option("--at", a->at, "centre the view on landmark I (0-based, oldest first)")
+      ->check(whole(0, 1000000))
+      ->excludes(centre);
   sub->add_option("--zoom", a->zoom, "zoom; 1 shows every landmark")
       ->capture_default_str()
-      ->check(finite(1e-3, 1e4));
+      ->check(finite(kde::MapSession::kMinZoom, kde::MapSession::kMaxZoom));
   sub->add_option(
       "--landmarks", a->landmarks,
       "landmark store (SQLite); seeded with the presets if it holds none of MODEL (default: presets)");
@@ -291,10 +385,14 @@ void add_map(CLI::App& app) {
   sub->add_option("--icon-px", a->icon_px, "icon side in pixels")
       ->capture_default_str()
       ->check(whole(16, 4096));
-  sub->add_option("--icons", a->icons, "target number of icons")
+  sub->add_option("--icons", a->icons, "target number of icons (0: as many as fit 1.2 icons apart)")
       ->capture_default_str()
       ->check(whole(0, 1000));
   sub->add_option("--seed", a->seed, "seed of the transient landmarks")->capture_default_str()->check(seed());
+  sub->add_option("--json", a->json, "also write the view's icons, target and placement report as JSON");
+  sub->add_option("--distance-vs-zoom", a->distances,
+                  "also write STEM.csv/.json/.png: mean feature distance of the icons to the centre model at "
+                  "zoom 1, 2, 4, 8 (a fresh session)");
 }
 
 }  // namespace

@@ -708,7 +708,7 @@ void MainWindow::openMap() {
     const size_t seeded = landmarks_->seed_presets(model);
     QElapsedTimer clock;
     clock.start();
-    auto map = std::make_unique<MapModel>(landmarks_->normalized(model));
+    auto map = std::make_unique<kde::MapSession>(landmarks_->normalized(model));
     const size_t n = landmarks_->count(model.name());
     map_->setModel(std::move(map), space_->spec(),
                    QString("%1 landmarks of %2 in %3 (%4 presets added now); density built in %5 ms")

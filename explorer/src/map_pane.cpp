@@ -43,7 +43,7 @@ MapCanvas::MapCanvas(QWidget* parent) : QWidget(parent) {
   setToolTip({});
 }
 
-void MapCanvas::setModel(MapModel* model) {
+void MapCanvas::setModel(kde::MapSession* model) {
   model_ = model;
   icons_.clear();
   if (model_) refresh();
@@ -66,14 +66,22 @@ void MapCanvas::setIconImages(const QHash<QString, QImage>* images, const ParamS
 }
 
 void MapCanvas::refresh() {
-  if (!model_) return;
-  model_->setViewport(std::max(1, width()), std::max(1, height()));
-  icons_ = model_->icons();
+  // Only a shown canvas refreshes, at its final size: every refresh may add transient landmarks, so the
+  // first view is the one `procspace map` renders for the same store, size, centre, zoom and seed.
+  if (!model_ || !isVisible()) return;
+  model_->set_viewport(std::max(1, width()), std::max(1, height()));
+  const kde::MapRefresh r = model_->refresh();
+  icons_ = r.icons;
+  exhausted_ = r.exhausted();
   update();
   emit iconsChanged();
 }
 
 void MapCanvas::resizeEvent(QResizeEvent*) {
+  refresh();
+}
+
+void MapCanvas::showEvent(QShowEvent*) {
   refresh();
 }
 
@@ -88,7 +96,7 @@ void MapCanvas::paintEvent(QPaintEvent*) {
   p.setRenderHint(QPainter::Antialiasing);
   // Landmarks as dots: stored ones dark, the session's transient samples light (2008 §5.1).
   for (const kde::MapLandmark& l : model_->map().landmarks()) {
-    const Eigen::Vector2d s = model_->toScreen(l.position);
+    const Eigen::Vector2d s = model_->to_screen(l.position);
     p.setPen(Qt::NoPen);
     p.setBrush(l.transient ? QColor(170, 180, 200) : QColor(70, 80, 100));
     p.drawEllipse(QPointF(s.x(), s.y()), 3.0, 3.0);
@@ -105,16 +113,22 @@ void MapCanvas::paintEvent(QPaintEvent*) {
     }
   }
   if (selection_.size() == Eigen::Index(model_->dimensions())) {
-    const Eigen::Vector2d s = model_->toScreen(model_->map().project(selection_));
+    const Eigen::Vector2d s = model_->to_screen(model_->map().project(selection_));
     p.setPen(QPen(QColor(230, 120, 0), 2.5));
     p.setBrush(Qt::NoBrush);
     p.drawEllipse(QPointF(s.x(), s.y()), 9.0, 9.0);
   }
   p.setPen(QColor(90, 90, 90));
-  p.drawText(rect().adjusted(8, 6, -8, -6), Qt::AlignLeft | Qt::AlignBottom,
-             QString("zoom %1   %2 landmarks   drag to pan, wheel to zoom, click to select")
-                 .arg(model_->zoom(), 0, 'f', 2)
-                 .arg(model_->map().landmarks().size()));
+  p.drawText(
+      rect().adjusted(8, 6, -8, -6), Qt::AlignLeft | Qt::AlignBottom,
+      QString("zoom %1   centre %2,%3   %4 landmarks   %5 icons%6   drag to pan, wheel to zoom, click to "
+              "select")
+          .arg(model_->zoom(), 0, 'f', 2)
+          .arg(model_->centre().x(), 0, 'g', 4)
+          .arg(model_->centre().y(), 0, 'g', 4)
+          .arg(model_->map().landmarks().size())
+          .arg(icons_.size())
+          .arg(exhausted_ ? " (placement rounds ran out)" : ""));
 }
 
 const kde::MapIcon* MapCanvas::iconAt(const QPointF& px) const {
@@ -145,18 +159,18 @@ void MapCanvas::mouseMoveEvent(QMouseEvent* e) {
   }
   // Hovering an icon shows its model; elsewhere M(cursor), the model between the icons (2008 §5).
   const kde::MapIcon* icon = iconAt(pos);
-  emit hovered(icon ? icon->params : model_->paramsAt(vec(pos)));
+  emit hovered(icon ? icon->params : model_->params_at(vec(pos)));
 }
 
 void MapCanvas::mouseReleaseEvent(QMouseEvent* e) {
   if (!model_ || e->button() != Qt::LeftButton || dragged_) return;
   const kde::MapIcon* icon = iconAt(e->position());
-  emit clicked(icon ? icon->params : model_->paramsAt(vec(e->position())));
+  emit clicked(icon ? icon->params : model_->params_at(vec(e->position())));
 }
 
 void MapCanvas::wheelEvent(QWheelEvent* e) {
   if (!model_) return;
-  model_->zoomAt(std::pow(1.0015, e->angleDelta().y()), vec(e->position()));
+  model_->zoom_at(std::pow(1.0015, e->angleDelta().y()), vec(e->position()));
   refresh();
   emit viewChanged();
 }
@@ -180,7 +194,8 @@ MapPane::MapPane(QWidget* parent) : QWidget(parent) {
   connect(zoom_, &QSlider::valueChanged, this, [this](int tick) {
     if (!model_) return;
     const double t = double(tick) / kZoomTicks;
-    model_->setZoom(MapModel::kMinZoom * std::pow(MapModel::kMaxZoom / MapModel::kMinZoom, t));
+    model_->set_zoom(kde::MapSession::kMinZoom *
+                     std::pow(kde::MapSession::kMaxZoom / kde::MapSession::kMinZoom, t));
     canvas_->refresh();
   });
   connect(canvas_, &MapCanvas::viewChanged, this, &MapPane::syncZoomSlider);
@@ -270,7 +285,8 @@ QString MapPane::thumbnailKey(const Params& raw) {
   return key;
 }
 
-void MapPane::setModel(std::unique_ptr<MapModel> model, const ParamSpec& spec, const QString& summary) {
+void MapPane::setModel(std::unique_ptr<kde::MapSession> model, const ParamSpec& spec,
+                       const QString& summary) {
   canvas_->setModel(nullptr);
   model_ = std::move(model);
   spec_ = spec;
@@ -315,7 +331,7 @@ void MapPane::setThumbnail(const Params& raw, const QImage& image) {
 
 void MapPane::addLandmark(const std::vector<double>& unit) {
   if (!model_) return;
-  model_->addLandmark(Eigen::Map<const Eigen::VectorXd>(unit.data(), Eigen::Index(unit.size())));
+  model_->add_landmark(Eigen::Map<const Eigen::VectorXd>(unit.data(), Eigen::Index(unit.size())));
   canvas_->refresh();
 }
 
@@ -323,7 +339,7 @@ void MapPane::addConstraint(size_t index, double value) {
   kde::Constraints next = constraints_;
   std::erase_if(next, [&](const kde::Constraint& c) { return c.index == index; });
   next.push_back({index, value});
-  if (model_) model_->setConstraints(next);  // throws before anything changes
+  if (model_) model_->set_constraints(next);  // throws before anything changes
   constraints_ = std::move(next);
   applyConstraints();
 }
@@ -334,7 +350,7 @@ void MapPane::clearConstraints() {
 }
 
 void MapPane::applyConstraints() {
-  if (model_) model_->setConstraints(constraints_);
+  if (model_) model_->set_constraints(constraints_);
   constraintList_->clear();
   QStringList parts;
   for (const kde::Constraint& c : constraints_) {
@@ -352,8 +368,8 @@ void MapPane::applyConstraints() {
 void MapPane::syncZoomSlider() {
   if (!model_) return;
   const QSignalBlocker block(zoom_);
-  const double t =
-      std::log(model_->zoom() / MapModel::kMinZoom) / std::log(MapModel::kMaxZoom / MapModel::kMinZoom);
+  const double t = std::log(model_->zoom() / kde::MapSession::kMinZoom) /
+                   std::log(kde::MapSession::kMaxZoom / kde::MapSession::kMinZoom);
   zoom_->setValue(int(std::lround(t * kZoomTicks)));
 }
 

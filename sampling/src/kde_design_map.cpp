@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
+#include <optional>
 
 #include "procspace/models/error.hpp"
 #include "procspace/sampling/kde/design_map.hpp"
@@ -13,8 +15,12 @@ namespace {
 
 constexpr double kZeroDistanceSq = 1e-24;
 
-bool squares_overlap(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double side) {
-  return (a - b).cwiseAbs().maxCoeff() < side;  // axis-aligned squares of this side, centred at a and b
+// The Poisson-disk test for square icons of this side: p is at least one side from every taken position in
+// the max norm, so the squares centred there do not overlap.
+bool is_free(const std::vector<Eigen::Vector2d>& taken, const Eigen::Vector2d& p, double side) {
+  for (const Eigen::Vector2d& q : taken)
+    if ((p - q).cwiseAbs().maxCoeff() < side) return false;
+  return true;
 }
 
 }  // namespace
@@ -44,6 +50,8 @@ DesignMap::DesignMap(std::shared_ptr<const KernelDensity> density, MapOptions op
   if (!density_) throw ParamError("DesignMap: no density");
   if (!(options_.icon_px > 0.0)) throw ParamError("DesignMap: icon_px must be positive");
   if (!(options_.local_alpha > 0.0)) throw ParamError("DesignMap: local_alpha must be positive");
+  if (options_.placement_rounds < 0 || options_.darts < 1 || options_.refine_attempts < 0)
+    throw ParamError("DesignMap: placement_rounds and refine_attempts must be >= 0, darts >= 1");
   const Eigen::MatrixXd& x = density_->landmarks();
   const auto d = x.cols();
   // Pi: the two dominant eigenvectors of the recentred landmarks' covariance (2008 §5).
@@ -59,7 +67,11 @@ DesignMap::DesignMap(std::shared_ptr<const KernelDensity> density, MapOptions op
     landmarks_.push_back({p, project(p), false});
   }
   permanent_ = landmarks_.size();
-  kcenter_order_ = greedy_k_center(x, permanent_);
+  // 2008 §5.2 shuffles the landmarks in view; one order per session keeps the icons still while panning.
+  shuffled_.resize(permanent_);
+  std::iota(shuffled_.begin(), shuffled_.end(), size_t{0});
+  for (size_t i = permanent_; i > 1; --i)
+    std::swap(shuffled_[i - 1], shuffled_[static_cast<size_t>(uniform01(rng_) * static_cast<double>(i))]);
   set_position(0, landmarks_[0].position);  // computes the extent
 }
 
@@ -88,8 +100,7 @@ Eigen::VectorXd DesignMap::manifold(const Eigen::Vector2d& y) const {
 }
 
 std::vector<size_t> DesignMap::overview(size_t k) const {
-  return {kcenter_order_.begin(),
-          kcenter_order_.begin() + static_cast<std::ptrdiff_t>(std::min(k, permanent_))};
+  return greedy_k_center(density_->landmarks(), k);
 }
 
 void DesignMap::set_position(size_t landmark, const Eigen::Vector2d& position) {
@@ -152,80 +163,124 @@ void DesignMap::set_constraints(Constraints constraints) {
   constraints_ = std::move(constraints);
 }
 
+Kernel DesignMap::local_kernel(const Eigen::VectorXd& x0, double zoom) const {
+  if (!(zoom > 0.0)) throw ParamError(fmt::format("DesignMap: zoom must be positive, got {}", zoom));
+  // alpha = local_alpha / zoom (2009 §6.1). Sigma_0 of §5.1 cannot shrink below the spread of x0's nearest
+  // landmarks however small alpha gets, so it is also scaled by the displayed extent squared, 1 / zoom^2:
+  // alternatives differ from x0 in proportion to the view (2009 §4).
+  const Kernel k = density_->local_kernel(x0, options_.local_alpha / zoom, options_.local_k);
+  const double scale = 1.0 / (zoom * zoom);
+  Kernel out = k.diagonal() ? make_diagonal_kernel(k.mean, scale * k.variances, 0.0)
+                            : make_kernel(k.mean, scale * k.covariance, 0.0);
+  out.lambda = k.lambda;
+  return out;
+}
+
 Kernel DesignMap::local_kernel_near(const Eigen::Vector2d& y, double zoom) const {
   Eigen::VectorXd x0 = manifold(y);
   for (const Constraint& c : constraints_) x0[static_cast<Eigen::Index>(c.index)] = c.value;
-  // Variation proportional to the displayed extent: alpha = local_alpha / zoom (2009 §6.1).
-  return density_->local_kernel(x0, options_.local_alpha / zoom, options_.local_k);
+  return local_kernel(x0, zoom);
 }
 
-Eigen::VectorXd DesignMap::local_sample_near(const Eigen::Vector2d& y, double zoom, bool near_landmarks) {
-  const Kernel sigma0 = local_kernel_near(y, zoom);
-  if (near_landmarks) return density_->sample_local(sigma0, rng_, constraints_);
-  return sample_kernel(sigma0, constraints_, rng_,
-                       density_->options().truncation);  // G(x; M(x), S0) (2008 §5.1)
+size_t DesignMap::target_icons(const Viewport& viewport) const {
+  if (options_.target_icons > 0) return options_.target_icons;
+  const double spacing = kTargetSpacing * options_.icon_px;
+  return std::max<size_t>(1, static_cast<size_t>(std::floor(viewport.width_px / spacing)) *
+                                 static_cast<size_t>(std::floor(viewport.height_px / spacing)));
 }
 
-void DesignMap::refine(const MapRegion& region, const Eigen::Vector2d& centre, double zoom) {
-  size_t count = 0;
-  bool near = false;
+MapRefresh DesignMap::refresh(const Eigen::Vector2d& centre, double zoom, const Viewport& viewport) {
+  const MapRegion region = visible_region(centre, zoom, viewport);
+  const double side = options_.icon_px / pixels_per_unit(zoom, viewport);  // icon side on Pi
+  // Icon centres keep half a side from the edges, so every icon is wholly in view.
   const Eigen::Vector2d size = region.max - region.min;
+  const Eigen::Vector2d half = Eigen::Vector2d::Constant(0.5 * side).cwiseMin(0.5 * size);
+  const MapRegion inner{region.min + half, region.max - half};
+  MapRefresh out;
+  out.target = target_icons(viewport);
+
   const MapRegion neighbourhood{region.min - size, region.max + size};
+  size_t in_view = 0;
+  bool near = false;
   for (const MapLandmark& l : landmarks_) {
-    count += region.contains(l.position) ? 1 : 0;
+    in_view += region.contains(l.position) ? 1 : 0;
     near = near || neighbourhood.contains(l.position);
   }
-  // 2008 §5.1: local samples around M(centre), kept when they project into the view; far from every
-  // landmark this would not terminate, so that case goes straight to the placement below. M(centre) and
-  // the kernel choice are computed once per refresh, from the landmarks at its start.
-  if (near && count < options_.refine_threshold && options_.refine_attempts > 0) {
-    const LocalSampler sampler(*density_, local_kernel_near(centre, zoom), constraints_);
-    for (int attempt = 0; count < options_.refine_threshold && attempt < options_.refine_attempts;
+  // Every new transient landmark is a local sample near M(centre) with alpha = local_alpha / zoom
+  // (2009 §4.2, §6.1), from one sampler built on first use: G(x; M(c), S0) f^(x) / phi, or G(x; M(c), S0)
+  // itself when no landmark projects near the view (2008 §5.1: the product would put nothing there).
+  std::optional<Kernel> sigma0;
+  std::optional<LocalSampler> sampler;
+  auto draw = [&]() -> Eigen::VectorXd {
+    if (!sigma0) {
+      sigma0 = local_kernel_near(centre, zoom);
+      if (near) sampler.emplace(*density_, *sigma0, constraints_);
+    }
+    if (sampler) return sampler->draw(rng_);
+    return sample_kernel(*sigma0, constraints_, rng_, density_->options().truncation);
+  };
+  // The free dart (Poisson-disk test against `taken`) nearest the projection of x; none if every dart fails.
+  auto dart = [&](const std::vector<Eigen::Vector2d>& taken, const Eigen::VectorXd& x) {
+    const Eigen::Vector2d want = project(x).cwiseMax(inner.min).cwiseMin(inner.max);
+    std::optional<Eigen::Vector2d> best;
+    for (int i = 0; i < options_.darts; ++i) {
+      const Eigen::Vector2d p =
+          inner.min + (inner.max - inner.min).cwiseProduct(Eigen::Vector2d(uniform01(rng_), uniform01(rng_)));
+      if (is_free(taken, p, side) && (!best || (p - want).squaredNorm() < (*best - want).squaredNorm()))
+        best = p;
+    }
+    return best;
+  };
+
+  // 2008 §5.1: fewer than k landmarks project onto the view, so local samples that project into it become
+  // transient landmarks; when that does not reach k (or no landmark is near), the rest go to free darts.
+  if (in_view < options_.refine_threshold) {
+    for (int attempt = 0; near && in_view < options_.refine_threshold && attempt < options_.refine_attempts;
          ++attempt) {
-      const Eigen::VectorXd x = sampler.draw(rng_);
+      const Eigen::VectorXd x = draw();
       const Eigen::Vector2d p = project(x);
-      if (region.contains(p)) {
-        add_transient(x, p);
-        ++count;
-      }
+      if (!region.contains(p)) continue;
+      add_transient(x, p);
+      ++in_view, ++out.refined;
+    }
+    std::vector<Eigen::Vector2d> taken;
+    for (const MapLandmark& l : landmarks_)
+      if (region.contains(l.position)) taken.push_back(l.position);
+    while (in_view < options_.refine_threshold) {
+      const Eigen::VectorXd x = draw();
+      const std::optional<Eigen::Vector2d> p = dart(taken, x);
+      if (!p) break;  // the view is full of landmarks
+      add_transient(x, *p);
+      taken.push_back(*p);
+      ++in_view, ++out.refined;
     }
   }
-  // 2009 §4.2: new samples placed in empty parts of the view by Poisson-disk rejection; each is drawn
-  // around M(p) at its own position p (from G(x; M(p), S0) when no landmark is near).
-  // New positions keep half an icon from the view's edges, so their icons are not clipped.
-  const Eigen::Vector2d inset = Eigen::Vector2d::Constant(0.5 * icon_side_).cwiseMin(0.5 * size);
-  const Eigen::Vector2d span = size - 2.0 * inset;
-  for (int it = 0; count < options_.refine_threshold && it < options_.placement_iterations; ++it) {
-    const Eigen::Vector2d p(region.min.x() + inset.x() + span.x() * uniform01(rng_),
-                            region.min.y() + inset.y() + span.y() * uniform01(rng_));
-    bool free = true;
-    for (const MapLandmark& l : landmarks_)
-      if (region.contains(l.position) && squares_overlap(p, l.position, icon_side_)) free = false;
-    if (!free) continue;
-    add_transient(local_sample_near(p, zoom, near), p);
-    ++count;
-  }
-}
 
-std::vector<MapIcon> DesignMap::visible_icons(const Eigen::Vector2d& centre, double zoom,
-                                              const Viewport& viewport) {
-  const MapRegion region = visible_region(centre, zoom, viewport);
-  icon_side_ = options_.icon_px / pixels_per_unit(zoom, viewport);  // icon side in Pi units
-  refine(region, centre, zoom);
-  std::vector<size_t> order = kcenter_order_;
-  for (size_t i = permanent_; i < landmarks_.size(); ++i) order.push_back(i);
-  std::vector<MapIcon> icons;
-  for (size_t i : order) {
-    if (icons.size() >= options_.target_icons) break;
+  // 2008 §5.2, 2009 §4.2: landmarks first, then the session's transient landmarks in creation order, each
+  // placed if it passes the Poisson-disk test (Cook 1986) against the icons placed so far.
+  std::vector<Eigen::Vector2d> taken;
+  auto place = [&](size_t i) {
     const MapLandmark& l = landmarks_[i];
-    if (!region.contains(l.position)) continue;
-    bool free = true;  // Poisson-disk rejection (2008 §5.2)
-    for (const MapIcon& icon : icons)
-      if (squares_overlap(icon.position, l.position, icon_side_)) free = false;
-    if (!free) continue;
-    icons.push_back({i, l.position, to_screen(l.position, centre, zoom, viewport), l.params, l.transient});
+    if (out.icons.size() >= out.target || !inner.contains(l.position) || !is_free(taken, l.position, side))
+      return;
+    taken.push_back(l.position);
+    out.icons.push_back(
+        {i, l.position, to_screen(l.position, centre, zoom, viewport), l.params, l.transient});
+  };
+  for (size_t i : shuffled_) place(i);
+  for (size_t i = permanent_; i < landmarks_.size(); ++i) place(i);
+  // Too few: new transient landmarks at Poisson-disk positions, capped at placement_rounds failed rounds.
+  while (out.icons.size() < out.target && out.rounds < options_.placement_rounds) {
+    const Eigen::VectorXd x = draw();
+    const std::optional<Eigen::Vector2d> p = dart(taken, x);
+    if (!p) {
+      ++out.rounds;
+      continue;
+    }
+    place(add_transient(x, *p));
+    ++out.sampled;
   }
-  return icons;
+  return out;
 }
 
 }  // namespace procspace::kde

@@ -1,15 +1,15 @@
 // The design map mode (Talton et al. 2009, the KDE baseline): a map of the landmarks on the PCA plane with
 // thumbnail icons (pan by drag, zoom by wheel or slider), the model under the cursor in the view beside it,
 // click to select, and a constraint list (fix parameters, the icons become conditional samples). All map
-// logic is MapModel's; this pane draws it and forwards input.
+// logic is kde::MapSession's; this pane draws it and forwards input.
 #pragma once
 #include <QHash>
 #include <QImage>
 #include <QWidget>
 #include <memory>
 
-#include "procspace/explorer/map_model.hpp"
 #include "procspace/models/param_spec.hpp"
+#include "procspace/sampling/kde/map_session.hpp"
 
 class QComboBox;
 class QDoubleSpinBox;
@@ -26,10 +26,10 @@ class MapCanvas : public QWidget {
   Q_OBJECT
  public:
   explicit MapCanvas(QWidget* parent = nullptr);
-  void setModel(MapModel* model);  // not owned; null shows `message`
+  void setModel(kde::MapSession* model);  // not owned; null shows `message`
   void setMessage(const QString& message);
   void setSelection(const Eigen::VectorXd& unit);  // marked on the map at its projection; empty: none
-  // Recomputes the icons for the current view and repaints; emits iconsChanged.
+  // Recomputes the icons for the current view and repaints, only while shown; emits iconsChanged.
   void refresh();
   const std::vector<kde::MapIcon>& icons() const { return icons_; }
   void setIconImages(const QHash<QString, QImage>* images, const ParamSpec* spec);
@@ -46,6 +46,7 @@ class MapCanvas : public QWidget {
  protected:
   void paintEvent(QPaintEvent*) override;
   void resizeEvent(QResizeEvent*) override;
+  void showEvent(QShowEvent*) override;
   void mousePressEvent(QMouseEvent*) override;
   void mouseMoveEvent(QMouseEvent*) override;
   void mouseReleaseEvent(QMouseEvent*) override;
@@ -54,9 +55,10 @@ class MapCanvas : public QWidget {
 
  private:
   const kde::MapIcon* iconAt(const QPointF& px) const;
-  MapModel* model_ = nullptr;
+  kde::MapSession* model_ = nullptr;
   QString message_;
   std::vector<kde::MapIcon> icons_;
+  bool exhausted_ = false;
   Eigen::VectorXd selection_;
   const QHash<QString, QImage>* images_ = nullptr;
   const ParamSpec* spec_ = nullptr;
@@ -71,8 +73,8 @@ class MapPane : public QWidget {
   explicit MapPane(QWidget* parent = nullptr);
   ~MapPane() override;
   // Takes the model's map (null: none, `summary` says why) and the spec that names its parameters.
-  void setModel(std::unique_ptr<MapModel> model, const ParamSpec& spec, const QString& summary);
-  MapModel* model() const { return model_.get(); }
+  void setModel(std::unique_ptr<kde::MapSession> model, const ParamSpec& spec, const QString& summary);
+  kde::MapSession* model() const { return model_.get(); }
   MapCanvas* canvas() const { return canvas_; }
   MeshView* view() const { return view_; }
   void setSelection(const std::vector<double>& unit);
@@ -97,7 +99,7 @@ class MapPane : public QWidget {
  private:
   void applyConstraints();
   void syncZoomSlider();
-  std::unique_ptr<MapModel> model_;
+  std::unique_ptr<kde::MapSession> model_;
   ParamSpec spec_;
   kde::Constraints constraints_;
   QHash<QString, QImage> thumbnails_;

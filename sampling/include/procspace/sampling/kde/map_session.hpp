@@ -1,0 +1,71 @@
+// One user's session on the design map (Talton et al. 2008 §5, 2009 §4), Qt-free: pan and zoom over the
+// kde::DesignMap of the landmarks, hover -> M(y), icons whose params respect the constraints (conditional
+// samples, 2009 §6.2). The explorer's map pane and `procspace map` both draw what this returns.
+#pragma once
+#include <Eigen/Core>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "procspace/sampling/kde/design_map.hpp"
+
+namespace procspace::kde {
+
+class MapSession {
+ public:
+  static constexpr double kMinZoom = 0.5;
+  static constexpr double kMaxZoom = 64.0;
+
+  // Above this many landmarks the map's density takes the lambda = 1 diagonal path (2009 Appendix A): the
+  // full bandwidths miss the map-refresh goal at N = 2000 (docs/BENCHMARKS.md, KDE baseline).
+  static constexpr Eigen::Index kMaxFullBandwidthLandmarks = 200;
+  // The KDE options the map uses for `landmarks` landmarks: adaptive, diagonal beyond the limit above.
+  static KdeOptions kde_options_for(Eigen::Index landmarks);
+
+  // landmarks: N by d, normalized (LandmarkStore::normalized). Throws ParamError for an empty or bad set.
+  explicit MapSession(const Eigen::MatrixXd& landmarks, MapOptions map = {})
+      : MapSession(landmarks, kde_options_for(landmarks.rows()), map) {}
+  MapSession(const Eigen::MatrixXd& landmarks, KdeOptions kde, MapOptions map);
+
+  void set_viewport(double width_px, double height_px);  // throws ParamError unless both are positive
+  const Viewport& viewport() const { return viewport_; }
+  const Eigen::Vector2d& centre() const { return centre_; }
+  double zoom() const { return zoom_; }
+  void set_zoom(double zoom);  // clamped to [kMinZoom, kMaxZoom], about the viewport centre
+  // Multiplies the zoom by `factor`, keeping the map point under pixel `px` under it.
+  void zoom_at(double factor, const Eigen::Vector2d& px);
+  void pan(const Eigen::Vector2d& delta_px);  // a drag by delta_px: the map moves with the cursor
+  void set_view(const Eigen::Vector2d& centre, double zoom);
+
+  Eigen::Vector2d to_map(const Eigen::Vector2d& px) const;    // pixel -> point of the plane Pi
+  Eigen::Vector2d to_screen(const Eigen::Vector2d& y) const;  // point of Pi -> pixel
+  // M(y) at the pixel (2008 §5) with the constrained parameters set to their values, in [0,1]^d.
+  Eigen::VectorXd params_at(const Eigen::Vector2d& px) const;
+  // The current view's refresh (DesignMap::refresh: refinement, Poisson-disk placement). An icon whose
+  // landmark breaks a constraint shows a local sample conditioned on the constraints instead (2009 §6.1-6.2),
+  // drawn once per landmark and constraint set.
+  MapRefresh refresh();
+  std::vector<MapIcon> icons() { return refresh().icons; }
+
+  // Constrained parameters (normalized values); throws ParamError for a bad index or value.
+  void set_constraints(Constraints constraints);
+  const Constraints& constraints() const { return map_.constraints(); }
+  bool satisfies(const Eigen::VectorXd& params, double tolerance = 1e-9) const;
+
+  // A model saved in any interface joins the map at once, as a session landmark (the store keeps it).
+  size_t add_landmark(const Eigen::VectorXd& params);
+  const DesignMap& map() const { return map_; }
+  DesignMap& map() { return map_; }
+  size_t dimensions() const { return map_.density().dim(); }
+
+ private:
+  std::shared_ptr<const KernelDensity> density_;
+  DesignMap map_;
+  Viewport viewport_;
+  Eigen::Vector2d centre_ = Eigen::Vector2d::Zero();
+  double zoom_ = 1.0;
+  std::map<size_t, Eigen::VectorXd> conditioned_;  // landmark -> its conditional sample (this constraint set)
+  Rng rng_;
+};
+
+}  // namespace procspace::kde
