@@ -189,7 +189,7 @@ size_t DesignMap::target_icons(const Viewport& viewport) const {
                                  static_cast<size_t>(std::floor(viewport.height_px / spacing)));
 }
 
-MapRefresh DesignMap::refresh(const Eigen::Vector2d& centre, double zoom, const Viewport& viewport) {
+MapRefresh DesignMap::refresh(Eigen::Vector2d centre, double zoom, const Viewport& viewport) {
   const MapRegion region = visible_region(centre, zoom, viewport);
   const double side = options_.icon_px / pixels_per_unit(zoom, viewport);  // icon side on Pi
   // Icon centres keep half a side from the edges, so every icon is wholly in view.

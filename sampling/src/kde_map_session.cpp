@@ -69,7 +69,13 @@ bool MapSession::satisfies(const Eigen::VectorXd& params, double tolerance) cons
   return true;
 }
 
+MapSession::ViewKey MapSession::view_key() const {
+  return {centre_.x(),        centre_.y(),         zoom_,
+          viewport_.width_px, viewport_.height_px, static_cast<double>(map_.landmarks().size())};
+}
+
 MapRefresh MapSession::refresh() {
+  if (last_ && last_->first == view_key()) return last_->second;
   MapRefresh r = map_.refresh(centre_, zoom_, viewport_);
   for (MapIcon& icon : r.icons) {
     if (satisfies(icon.params)) continue;
@@ -85,6 +91,7 @@ MapRefresh MapSession::refresh() {
     }
     icon.params = it->second;
   }
+  last_.emplace(view_key(), r);
   return r;
 }
 
@@ -94,6 +101,7 @@ void MapSession::set_constraints(Constraints constraints) {
       throw ParamError(fmt::format("constraint on parameter {}: the model has {}", c.index, dimensions()));
   map_.set_constraints(std::move(constraints));
   conditioned_.clear();
+  last_.reset();
 }
 
 size_t MapSession::add_landmark(const Eigen::VectorXd& params) {

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "kde_test_points.hpp"
 #include "procspace/models/error.hpp"
@@ -138,11 +140,20 @@ TEST(KdeShrinkage, LambdaInUnitIntervalAndOneForTinyNeighbourhoods) {
   EXPECT_GE(big.lambda, 0.0);
   EXPECT_LT(big.lambda, 0.01);
   EXPECT_NEAR(big.sigma(0, 1), (1.0 - big.lambda) * corr.col(0).dot(corr.col(1)) / 2000.0, 1e-9);
-  // Every adaptive kernel, high-dimensional and few points: lambda in [0, 1].
-  const KernelDensity f(uniform_points(30, 20, 4), {});
+  // Every adaptive kernel, high-dimensional and few points: its lambda is the one of its own §5.1
+  // neighbourhood (k = d), strictly inside (0, 1) (the estimate, not the clamp, decides it).
+  const Eigen::MatrixXd points = uniform_points(30, 20, 4);
+  const KernelDensity f(points, {});
   for (size_t i = 0; i < f.size(); ++i) {
-    EXPECT_GE(f.kernel(i).lambda, 0.0);
-    EXPECT_LE(f.kernel(i).lambda, 1.0);
+    const Eigen::VectorXd x = points.row(Eigen::Index(i)).transpose();
+    std::vector<double> dist;
+    for (Eigen::Index j = 0; j < points.rows(); ++j)
+      if (j != Eigen::Index(i)) dist.push_back((points.row(j) - x.transpose()).norm());
+    std::sort(dist.begin(), dist.end());
+    const Eigen::VectorXd w = neighbourhood_weights(points, x, 1.0, dist[19]);
+    EXPECT_NEAR(f.kernel(i).lambda, shrunk_weighted_covariance(points, x, w).lambda, 1e-12) << i;
+    EXPECT_GT(f.kernel(i).lambda, 0.0) << i;
+    EXPECT_LT(f.kernel(i).lambda, 1.0) << i;
   }
 }
 

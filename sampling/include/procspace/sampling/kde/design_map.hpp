@@ -103,9 +103,10 @@ class DesignMap {
   // One refresh of the view (2008 §5, 2009 §4.2): refines a region with fewer than k landmarks, then places
   // icons wholly in view without overlap: permanent landmarks in a per-session shuffled order, then
   // transient ones in creation order; while below the target, new transient landmarks sampled near M(centre)
-  // (alpha = local_alpha / zoom) at the free Poisson-disk dart nearest their projection, for at most
+  // (local_kernel at this zoom) at the free Poisson-disk dart nearest their projection, for at most
   // placement_rounds rounds of darts that find no free position. Transient landmarks stay for the session.
-  MapRefresh refresh(const Eigen::Vector2d& centre, double zoom, const Viewport& viewport);
+  // centre is copied: it may be a landmark's position, and landmarks are added.
+  MapRefresh refresh(Eigen::Vector2d centre, double zoom, const Viewport& viewport);
   std::vector<MapIcon> visible_icons(const Eigen::Vector2d& centre, double zoom, const Viewport& viewport) {
     return refresh(centre, zoom, viewport).icons;
   }

@@ -3,8 +3,11 @@
 // samples, 2009 §6.2). The explorer's map pane and `procspace map` both draw what this returns.
 #pragma once
 #include <Eigen/Core>
+#include <array>
 #include <map>
 #include <memory>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include "procspace/sampling/kde/design_map.hpp"
@@ -43,7 +46,8 @@ class MapSession {
   Eigen::VectorXd params_at(const Eigen::Vector2d& px) const;
   // The current view's refresh (DesignMap::refresh: refinement, Poisson-disk placement). An icon whose
   // landmark breaks a constraint shows a local sample conditioned on the constraints instead (2009 §6.1-6.2),
-  // drawn once per landmark and constraint set.
+  // drawn once per landmark and constraint set. The same view again returns the same refresh: nothing new
+  // is sampled until the view, the constraints or the landmarks change.
   MapRefresh refresh();
   std::vector<MapIcon> icons() { return refresh().icons; }
 
@@ -64,7 +68,11 @@ class MapSession {
   Viewport viewport_;
   Eigen::Vector2d centre_ = Eigen::Vector2d::Zero();
   double zoom_ = 1.0;
-  std::map<size_t, Eigen::VectorXd> conditioned_;  // landmark -> its conditional sample (this constraint set)
+  std::map<size_t, Eigen::VectorXd> conditioned_;
+  using ViewKey = std::array<double, 6>;  // centre, zoom, viewport, landmark count
+  ViewKey view_key() const;
+  std::optional<std::pair<ViewKey, MapRefresh>>
+      last_;  // landmark -> its conditional sample (this constraint set)
   Rng rng_;
 };
 

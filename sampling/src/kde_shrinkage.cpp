@@ -1,0 +1,107 @@
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "kde_gaussian.hpp"
+#include "procspace/sampling/kde/density.hpp"
+
+namespace procspace::kde {
+namespace detail {
+
+Eigen::VectorXd weights_from_distances(const Eigen::VectorXd& dist_sq, double alpha, double kth_distance) {
+  const double h = alpha * kth_distance * kth_distance;  // G(.; x, alpha ||x - x_d(k)||^2 I) (2009 §5.1)
+  if (!(h > 0.0) || (dist_sq.array() > detail::kZeroDistanceSq).count() == 0) return {};
+  Eigen::VectorXd log_w = -0.5 * dist_sq / h;
+  for (Eigen::Index i = 0; i < log_w.size(); ++i)
+    if (dist_sq[i] <= detail::kZeroDistanceSq) log_w[i] = -std::numeric_limits<double>::infinity();
+  const double m = log_w.maxCoeff();
+  Eigen::VectorXd w = (log_w.array() - m).exp();
+  for (Eigen::Index i = 0; i < w.size(); ++i)
+    if (dist_sq[i] <= detail::kZeroDistanceSq) w[i] = 0.0;  // vectorized exp(-inf) may leave a denormal
+  return w / w.sum();
+}
+
+}  // namespace detail
+
+namespace {
+constexpr double kNegligibleWeight = 1e-18;  // relative to the largest neighbourhood weight
+}  // namespace
+
+ShrunkCovariance shrunk_weighted_covariance(const Eigen::MatrixXd& points, const Eigen::VectorXd& centre,
+                                            const Eigen::VectorXd& weights, bool diagonal_only) {
+  // Rows whose weight is 0, or below kNegligibleWeight times the largest, are left out: in the unit box
+  // each changes an entry of Sigma by at most its weight, so all of them together by at most N * 1e-18.
+  const double w_max = weights.size() > 0 ? weights.maxCoeff() : 0.0;
+  std::vector<Eigen::Index> used;
+  used.reserve(static_cast<size_t>(weights.size()));
+  for (Eigen::Index i = 0; i < weights.size(); ++i)
+    if (weights[i] > kNegligibleWeight * w_max) used.push_back(i);
+  const auto n_used = static_cast<Eigen::Index>(used.size());
+  const auto d = points.cols();
+  // One N by d buffer per thread, reused: a fresh one per kernel costs page faults comparable to the work.
+  thread_local Eigen::MatrixXd dev;
+  Eigen::VectorXd w(n_used);
+  if (n_used == points.rows()) {
+    dev = points.rowwise() - centre.transpose();
+    w = weights;
+  } else {
+    dev.resize(n_used, d);
+    for (Eigen::Index j = 0; j < n_used; ++j) {
+      dev.row(j) = points.row(used[static_cast<size_t>(j)]) - centre.transpose();
+      w[j] = weights[used[static_cast<size_t>(j)]];
+    }
+  }
+  ShrunkCovariance out;
+  if (diagonal_only) {
+    // Sigma_ss = sum_i omega_i (x_is - x_s)^2; lambda = 1 keeps only the diagonal (Appendix A).
+    out.sigma = Eigen::MatrixXd::Zero(d, d);
+    out.sigma.diagonal() = (dev.array().square().colwise() * w.array()).colwise().sum().transpose();
+    out.lambda = 1.0;
+    return out;
+  }
+  // Gatz-Smith variance of each weighted mean (Appendix A), with sum omega = 1 and N omega_bar = 1:
+  // Var(Sigma_st) = N/(N-1) sum_i omega_i^2 (w_ist - Sigma_st)^2 = N/(N-1) (A - 2 Sigma B + Sigma^2 C),
+  // A_st = sum_i omega_i^2 dev_is^2 dev_it^2, B = sum_i omega_i^2 dev_i dev_i^T, C = sum_i omega_i^2.
+  // Only sums over s != t are needed, so A reduces to O(N d): sum_st A_st = sum_i omega_i^2 |dev_i|^4.
+  const Eigen::ArrayXd w2 = w.array().square();
+  const double a_all = (w2 * dev.rowwise().squaredNorm().array().square()).sum();
+  const double a_diag = (w2 * dev.array().square().square().rowwise().sum()).sum();
+  const Eigen::ArrayXd root_w = w.array().sqrt();
+  // Sigma_st = sum_i omega_i [(x_i)_s - x_s][(x_i)_t - x_t] (2009 §5.1): one symmetric rank-k product of
+  // the rows scaled by sqrt(omega_i), then B from the rows scaled once more.
+  dev.array().colwise() *= root_w;
+  Eigen::MatrixXd sigma = Eigen::MatrixXd::Zero(d, d);
+  sigma.selfadjointView<Eigen::Lower>().rankUpdate(dev.transpose());
+  sigma.triangularView<Eigen::StrictlyUpper>() = sigma.transpose();
+  double lambda = 1.0;
+  const auto n_positive = (weights.array() > 0.0).count();  // N of the Gatz-Smith factor N/(N-1)
+  if (n_positive >= 2) {
+    dev.array().colwise() *= root_w;
+    Eigen::MatrixXd b = Eigen::MatrixXd::Zero(d, d);
+    b.selfadjointView<Eigen::Lower>().rankUpdate(dev.transpose());
+    b.triangularView<Eigen::StrictlyUpper>() = b.transpose();
+    const double sb_off =
+        (sigma.array() * b.array()).sum() - (sigma.diagonal().array() * b.diagonal().array()).sum();
+    const double ss_off = sigma.squaredNorm() - sigma.diagonal().squaredNorm();
+    const double c = w2.sum();
+    const double factor = static_cast<double>(n_positive) / static_cast<double>(n_positive - 1);
+    // Each Var(Sigma_st) is a sum of squares; the sum is clamped at 0 against rounding.
+    const double num = std::max(0.0, factor * ((a_all - a_diag) - 2.0 * sb_off + c * ss_off));
+    lambda = ss_off > 0.0 ? std::clamp(num / ss_off, 0.0, 1.0) : 1.0;  // clamped, as Appendix A says
+  }
+  // Sigma* = lambda Phi + (1 - lambda) Sigma with Phi = diag(Sigma) (2009 §5.2).
+  out.sigma = (1.0 - lambda) * sigma;
+  out.sigma.diagonal() = sigma.diagonal();
+  out.lambda = lambda;
+  return out;
+}
+
+Eigen::VectorXd neighbourhood_weights(const Eigen::MatrixXd& points, const Eigen::VectorXd& centre,
+                                      double alpha, double kth_distance) {
+  return detail::weights_from_distances((points.rowwise() - centre.transpose()).rowwise().squaredNorm(),
+                                        alpha, kth_distance);
+}
+
+}  // namespace procspace::kde

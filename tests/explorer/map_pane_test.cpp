@@ -1,0 +1,91 @@
+// The Design map tab: a map click is one undoable step, landmarks come from a store seeded with the presets,
+// and the canvas shows exactly the icons `procspace map` renders for the same store, view and seed.
+#include "procspace/explorer/map_pane.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "../cli/cli_test_support.hpp"
+#include "procspace/explorer/explorer_controller.hpp"
+#include "procspace/sampling/kde/landmark_store.hpp"
+#include "qt_app.hpp"
+#include "test_bundle.hpp"
+
+namespace procspace::explorer {
+namespace {
+
+TEST(MapPane, ClickSelectsUndoably) {
+  auto space = std::make_shared<const ModelSpace>(testing::make_test_bundle(), "test-bundle");
+  const std::string db = std::string(PROCSPACE_BINARY_DIR) + "/test_out/explorer_map/landmarks.sqlite";
+  std::filesystem::create_directories(std::filesystem::path(db).parent_path());
+  std::filesystem::remove(db);
+  kde::LandmarkStore store(db);
+  ASSERT_GT(store.seed_presets(space->model()), 0u);
+  kde::MapSession m(store.normalized(space->model()));
+  m.set_viewport(640, 480);
+  ASSERT_EQ(m.dimensions(), space->spec().size());
+
+  ExplorerController c(space, nullptr);
+  const ExplorerState before = c.state();
+  const Eigen::VectorXd p = m.params_at({320.0, 240.0});
+  c.selectOnMap(std::vector<double>(p.data(), p.data() + p.size()));
+  ASSERT_EQ(c.state().map.size(), size_t(p.size()));
+  EXPECT_EQ(c.state().map[0], p[0]);
+  c.undoStack()->undo();
+  EXPECT_EQ(c.state(), before);
+  c.undoStack()->redo();
+  EXPECT_EQ(c.state().map.size(), size_t(p.size()));
+  EXPECT_THROW(c.selectOnMap({0.5}), ParamError);
+  // A saved model joins the map at once.
+  const size_t n = m.map().landmarks().size();
+  m.add_landmark(p);
+  EXPECT_EQ(m.map().landmarks().size(), n + 1);
+}
+
+// `procspace map` and the Design map tab share kde::MapSession: for the same store, size, centre, zoom and
+// seed the canvas holds exactly the icons the command wrote (landmark, position, params).
+TEST(MapPane, CanvasShowsWhatProcspaceMapRenders) {
+  if (!std::filesystem::exists(test::procspace_binary())) GTEST_SKIP() << "procspace is not built";
+  testing::qt_app();
+  const std::filesystem::path dir = std::string(PROCSPACE_BINARY_DIR) + "/test_out/explorer_map_cli";
+  std::filesystem::create_directories(dir);
+  const std::string db = (dir / "landmarks.sqlite").string();
+  std::filesystem::remove(db);
+  const ProceduralModel& containers = model("containers");
+  kde::LandmarkStore(db).seed_presets(containers);
+  const test::RunResult r = test::run_procspace(
+      "map containers --landmarks " + db + " --width 700 --height 500 --at 3 --zoom 2 --seed 5 --json " +
+      (dir / "map.json").string() + " --out " + (dir / "map.png").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json cli = nlohmann::json::parse(std::ifstream(dir / "map.json"));
+
+  kde::MapOptions options;
+  options.seed = 5;
+  kde::MapSession session(kde::LandmarkStore(db).normalized(containers), options);
+  session.set_view(session.map().landmarks()[3].position, 2.0);
+  MapCanvas canvas;
+  canvas.resize(700, 500);
+  canvas.setModel(&session);
+  canvas.show();
+  testing::qt_app().processEvents();
+  const std::vector<kde::MapIcon>& icons = canvas.icons();
+  ASSERT_EQ(icons.size(), cli["icons"].size());
+  EXPECT_FALSE(icons.empty());
+  for (size_t i = 0; i < icons.size(); ++i) {
+    const nlohmann::json& c = cli["icons"][i];
+    EXPECT_EQ(icons[i].landmark, c["landmark"].get<size_t>());
+    EXPECT_EQ(icons[i].transient, c["transient"].get<bool>());
+    EXPECT_NEAR(icons[i].screen.x(), c["screen"][0].get<double>(), 1e-9);
+    EXPECT_NEAR(icons[i].screen.y(), c["screen"][1].get<double>(), 1e-9);
+    const std::vector<double> params = c["params"];
+    ASSERT_EQ(params.size(), size_t(icons[i].params.size()));
+    for (size_t s = 0; s < params.size(); ++s)
+      EXPECT_NEAR(icons[i].params[Eigen::Index(s)], params[s], 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace procspace::explorer
