@@ -84,9 +84,9 @@ void BM_SampleConstrained(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(f.sample_constrained(c, rng));
 }
 
-// A map refresh with icons (DesignMap::visible_icons, without rendering them) at a new view each
-// iteration: pan by a tenth of the view at zoom 4, so refinement adds transient landmarks as it would
-// while a user drags the map.
+// A map refresh with icons (DesignMap::refresh, without rendering them) at a new view each iteration: pan
+// by a tenth of the view at zoom 4, so refinement and Poisson-disk placement add transient landmarks as they
+// would while a user drags the map (800 x 600, 96 px icons: a target of 30 icons).
 void BM_MapRefresh(benchmark::State& state) {
   procspace::kde::DesignMap map(density(static_cast<int>(state.range(0)), state.range(1) != 0, dim(state)));
   const procspace::kde::Viewport viewport;
@@ -94,13 +94,17 @@ void BM_MapRefresh(benchmark::State& state) {
   Eigen::Vector2d centre = map.landmarks()[0].position;
   const procspace::kde::MapRegion view = map.visible_region(centre, zoom, viewport);
   const Eigen::Vector2d step = 0.1 * (view.max - view.min);
-  size_t icons = 0;
+  size_t icons = 0, sampled = 0;
   for (auto _ : state) {
-    icons += map.visible_icons(centre, zoom, viewport).size();
+    const procspace::kde::MapRefresh r = map.refresh(centre, zoom, viewport);
+    icons += r.icons.size();
+    sampled += r.refined + r.sampled;
     centre += step;
   }
   state.counters["icons"] =
       benchmark::Counter(static_cast<double>(icons), benchmark::Counter::kAvgIterations);
+  state.counters["new"] =
+      benchmark::Counter(static_cast<double>(sampled), benchmark::Counter::kAvgIterations);
   state.counters["transient"] = static_cast<double>(map.landmarks().size() - map.permanent_count());
 }
 

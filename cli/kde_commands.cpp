@@ -200,7 +200,8 @@ void draw_dot(Image& map, const Eigen::Vector2d& p, uint8_t grey) {
     }
 }
 
-Eigen::Vector2d parse_centre(const std::string& text) {
+// "X,Y" -> a point of the map plane; `option` names the flag in the error.
+Eigen::Vector2d parse_point(const std::string& text, const std::string& option) {
   const auto comma = text.find(',');
   try {
     size_t used_x = 0, used_y = 0;
@@ -210,27 +211,55 @@ Eigen::Vector2d parse_centre(const std::string& text) {
     if (used_x != xs.size() || used_y != ys.size() || !c.allFinite()) throw std::invalid_argument("junk");
     return c;
   } catch (const std::logic_error&) {
-    throw ParamError(fmt::format("--center '{}' is not X,Y (coordinates on the map plane)", text));
+    throw ParamError(fmt::format("{} '{}' is not X,Y (coordinates on the map plane)", option, text));
   }
 }
 
-// The model's landmarks from the store (seeded with the presets if it holds none of the model), or the
-// presets themselves without a store.
-Eigen::MatrixXd map_landmarks(const ProceduralModel& m, const std::string& store_path) {
-  if (!store_path.empty()) {
-    kde::LandmarkStore store(store_path);
-    if (store.count(m.name()) == 0) store.seed_presets(m);
-    return store.normalized(m);
+// "I:X,Y" -> landmark index I (0-based, oldest first) and its map position.
+std::pair<size_t, Eigen::Vector2d> parse_move(const std::string& text) {
+  const auto colon = text.find(':');
+  size_t used = 0;
+  long i = -1;
+  try {
+    if (colon != std::string::npos) i = std::stol(text.substr(0, colon), &used);
+  } catch (const std::logic_error&) {
   }
-  Eigen::MatrixXd landmarks(static_cast<Eigen::Index>(m.presets().size()),
-                            static_cast<Eigen::Index>(m.spec().size()));
-  for (size_t i = 0; i < m.presets().size(); ++i) {
-    const std::vector<double> unit = m.spec().normalize(m.preset(m.presets()[i].name));
-    landmarks.row(static_cast<Eigen::Index>(i)) =
-        Eigen::Map<const Eigen::RowVectorXd>(unit.data(), static_cast<Eigen::Index>(unit.size()));
+  if (colon == std::string::npos || used != colon || i < 0)
+    throw ParamError(fmt::format("--move '{}' is not I:X,Y (landmark index, map position)", text));
+  return {static_cast<size_t>(i), parse_point(text.substr(colon + 1), "--move")};
+}
+
+// The map session of the explorer's Design map tab: the store's landmarks (seeded with the presets if it
+// holds none of the model) at their layout positions, after applying the --move edits to the store; without a
+// store, the presets.
+std::unique_ptr<kde::MapSession> open_map(const ProceduralModel& m, const std::string& store_path,
+                                          const std::vector<std::string>& moves,
+                                          const kde::MapOptions& options) {
+  if (store_path.empty()) {
+    if (!moves.empty())
+      throw ParamError("--move needs --landmarks: the layout is kept in the landmark store");
+    Eigen::MatrixXd landmarks(static_cast<Eigen::Index>(m.presets().size()),
+                              static_cast<Eigen::Index>(m.spec().size()));
+    for (size_t i = 0; i < m.presets().size(); ++i) {
+      const std::vector<double> unit = m.spec().normalize(m.preset(m.presets()[i].name));
+      landmarks.row(static_cast<Eigen::Index>(i)) =
+          Eigen::Map<const Eigen::RowVectorXd>(unit.data(), static_cast<Eigen::Index>(unit.size()));
+    }
+    if (landmarks.rows() == 0) throw ParamError(fmt::format("model '{}' has no landmarks", m.name()));
+    return std::make_unique<kde::MapSession>(landmarks, options);
   }
-  if (landmarks.rows() == 0) throw ParamError(fmt::format("model '{}' has no landmarks", m.name()));
-  return landmarks;
+  kde::LandmarkStore store(store_path);
+  if (store.count(m.name()) == 0) store.seed_presets(m);
+  const std::vector<kde::StoredLandmark> rows = store.list(m);
+  for (const std::string& move : moves) {
+    const auto [i, position] = parse_move(move);
+    if (i >= rows.size())
+      throw ParamError(fmt::format("--move {}: the map has {} landmarks", move, rows.size()));
+    store.set_layout(rows[i].id, position);
+    fmt::print("layout: landmark {} (id {}) moved to {:.4g},{:.4g}\n", i, rows[i].id, position.x(),
+               position.y());
+  }
+  return kde::MapSession::open(store, m, options);
 }
 
 // The map as the explorer's Design map tab draws it: landmark dots (transient ones light), then the icons
@@ -316,6 +345,7 @@ void write_distance_vs_zoom(const std::string& stem, kde::MapSession& session, c
 void add_map(CLI::App& app) {
   struct Args {
     std::string model, out, centre, landmarks, json, distances;
+    std::vector<std::string> moves;
     long at = -1;
     double zoom = 1.0;
     int width = 800, height = 600, icon_px = 96;
@@ -335,21 +365,23 @@ void add_map(CLI::App& app) {
                        {"--distance-vs-zoom", a->distances.empty() ? "" : a->distances + ".png"}});
         if (a->icon_px < 16 || a->icon_px > std::min(a->width, a->height))
           throw ParamError(fmt::format("--icon-px {} is outside [16, min(width, height)]", a->icon_px));
-        const Eigen::MatrixXd landmarks = map_landmarks(m, a->landmarks);
         kde::MapOptions options;
         options.icon_px = a->icon_px;
         options.target_icons = a->icons;
         options.seed = a->seed;
         // The explorer's map for the same landmarks and seed (kde::MapSession, as its Design map tab).
+        std::vector<std::string> moves = a->moves;
         auto session = [&] {
-          auto s = std::make_unique<kde::MapSession>(landmarks, options);
+          auto s = open_map(m, a->landmarks, moves, options);
+          moves.clear();  // stored once
           s->set_viewport(a->width, a->height);
           if (a->at >= 0) {
-            if (a->at >= landmarks.rows())
-              throw ParamError(fmt::format("--at {}: the map has {} landmarks", a->at, landmarks.rows()));
+            if (static_cast<size_t>(a->at) >= s->map().permanent_count())
+              throw ParamError(
+                  fmt::format("--at {}: the map has {} landmarks", a->at, s->map().permanent_count()));
             s->set_view(s->map().landmarks()[static_cast<size_t>(a->at)].position, a->zoom);
           } else {
-            s->set_view(a->centre.empty() ? s->centre() : parse_centre(a->centre), a->zoom);
+            s->set_view(a->centre.empty() ? s->centre() : parse_point(a->centre, "--center"), a->zoom);
           }
           return s;
         };
@@ -389,6 +421,9 @@ void add_map(CLI::App& app) {
       ->capture_default_str()
       ->check(whole(0, 1000));
   sub->add_option("--seed", a->seed, "seed of the transient landmarks")->capture_default_str()->check(seed());
+  sub->add_option("--move", a->moves,
+                  "layout mode (2009 §4.1): store landmark I at map position X,Y (I:X,Y, repeatable; needs "
+                  "--landmarks)");
   sub->add_option("--json", a->json, "also write the view's icons, target and placement report as JSON");
   sub->add_option("--distance-vs-zoom", a->distances,
                   "also write STEM.csv/.json/.png: mean feature distance of the icons to the centre model at "

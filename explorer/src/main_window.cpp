@@ -257,6 +257,9 @@ void MainWindow::buildUi() {
     if (controller_) controller_->logAction("map", "constraints " + text);
   });
   connect(map_, &MapPane::saveRequested, this, [this] { guarded([&] { addLandmark(currentParams()); }); });
+  connect(map_, &MapPane::layoutChanged, this, [this](const QString& text) {
+    if (controller_) controller_->logAction("map", "layout " + text);
+  });
   connect(tabs_, &QTabWidget::currentChanged, this, &MainWindow::onTabChanged);
 
   step_ = new QDoubleSpinBox;
@@ -708,7 +711,8 @@ void MainWindow::openMap() {
     const size_t seeded = landmarks_->seed_presets(model);
     QElapsedTimer clock;
     clock.start();
-    auto map = std::make_unique<kde::MapSession>(landmarks_->normalized(model));
+    auto map = kde::MapSession::open(*landmarks_, model);
+    map_->setLayoutStore(landmarks_.get());
     const size_t n = landmarks_->count(model.name());
     map_->setModel(std::move(map), space_->spec(),
                    QString("%1 landmarks of %2 in %3 (%4 presets added now); density built in %5 ms")

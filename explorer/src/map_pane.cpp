@@ -6,12 +6,15 @@
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QListWidget>
+#include <QMessageBox>
 #include <QMouseEvent>
 #include <QPainter>
 #include <QPushButton>
 #include <QSignalBlocker>
 #include <QSlider>
 #include <QSplitter>
+#include <QUndoCommand>
+#include <QUndoStack>
 #include <QVBoxLayout>
 #include <QWheelEvent>
 #include <cmath>
@@ -34,6 +37,23 @@ std::vector<double> toStd(const Eigen::VectorXd& v) {
 }
 
 }  // namespace
+
+// One layout move (2009 §4.1): the landmark's map position in the session and in the store; undo puts it
+// back where it was (stored explicitly, also when that was its projection).
+class MoveLandmarkCommand : public QUndoCommand {
+ public:
+  MoveLandmarkCommand(MapPane* pane, size_t landmark, const Eigen::Vector2d& to)
+      : pane_(pane), landmark_(landmark), from_(pane->model_->map().landmarks()[landmark].position), to_(to) {
+    setText(QString("move landmark %1").arg(pane->model_->store_id(landmark)));
+  }
+  void redo() override { pane_->placeLandmark(landmark_, to_); }
+  void undo() override { pane_->placeLandmark(landmark_, from_); }
+
+ private:
+  MapPane* pane_;
+  size_t landmark_;
+  Eigen::Vector2d from_, to_;
+};
 
 // ---- MapCanvas ----
 
@@ -58,6 +78,21 @@ void MapCanvas::setMessage(const QString& message) {
 void MapCanvas::setSelection(const Eigen::VectorXd& unit) {
   selection_ = unit;
   update();
+}
+
+void MapCanvas::setLayoutMode(bool on) {
+  layoutMode_ = on;
+  moving_.reset();
+  setCursor(on ? Qt::OpenHandCursor : Qt::ArrowCursor);
+  update();
+}
+
+std::optional<size_t> MapCanvas::landmarkAt(const QPointF& px) const {
+  const kde::MapIcon* icon = iconAt(px);
+  if (icon && !icon->transient) return icon->landmark;
+  for (size_t i = 0; i < model_->map().permanent_count(); ++i)
+    if ((model_->to_screen(model_->map().landmarks()[i].position) - vec(px)).norm() <= 6.0) return i;
+  return std::nullopt;
 }
 
 void MapCanvas::setIconImages(const QHash<QString, QImage>* images, const ParamSpec* spec) {
@@ -112,6 +147,12 @@ void MapCanvas::paintEvent(QPaintEvent*) {
       if (it != images_->constEnd()) p.drawImage(r.adjusted(1, 1, -1, -1), *it);
     }
   }
+  if (moving_ && dragged_) {  // layout mode: the landmark follows the cursor until released
+    const Eigen::Vector2d s = model_->to_screen(movedTo_);
+    p.setPen(QPen(QColor(200, 90, 20), 2.5, Qt::DashLine));
+    p.setBrush(Qt::NoBrush);
+    p.drawRect(QRectF(s.x() - side / 2, s.y() - side / 2, side, side));
+  }
   if (selection_.size() == Eigen::Index(model_->dimensions())) {
     const Eigen::Vector2d s = model_->to_screen(model_->map().project(selection_));
     p.setPen(QPen(QColor(230, 120, 0), 2.5));
@@ -119,16 +160,16 @@ void MapCanvas::paintEvent(QPaintEvent*) {
     p.drawEllipse(QPointF(s.x(), s.y()), 9.0, 9.0);
   }
   p.setPen(QColor(90, 90, 90));
-  p.drawText(
-      rect().adjusted(8, 6, -8, -6), Qt::AlignLeft | Qt::AlignBottom,
-      QString("zoom %1   centre %2,%3   %4 landmarks   %5 icons%6   drag to pan, wheel to zoom, click to "
-              "select")
-          .arg(model_->zoom(), 0, 'f', 2)
-          .arg(model_->centre().x(), 0, 'g', 4)
-          .arg(model_->centre().y(), 0, 'g', 4)
-          .arg(model_->map().landmarks().size())
-          .arg(icons_.size())
-          .arg(exhausted_ ? " (placement rounds ran out)" : ""));
+  p.drawText(rect().adjusted(8, 6, -8, -6), Qt::AlignLeft | Qt::AlignBottom,
+             QString("zoom %1   centre %2,%3   %4 landmarks   %5 icons%6   %7")
+                 .arg(model_->zoom(), 0, 'f', 2)
+                 .arg(model_->centre().x(), 0, 'g', 4)
+                 .arg(model_->centre().y(), 0, 'g', 4)
+                 .arg(model_->map().landmarks().size())
+                 .arg(icons_.size())
+                 .arg(exhausted_ ? " (placement rounds ran out)" : "")
+                 .arg(layoutMode_ ? "layout mode: drag a landmark to move it"
+                                  : "drag to pan, wheel to zoom, click to select"));
 }
 
 const kde::MapIcon* MapCanvas::iconAt(const QPointF& px) const {
@@ -142,6 +183,9 @@ const kde::MapIcon* MapCanvas::iconAt(const QPointF& px) const {
 void MapCanvas::mousePressEvent(QMouseEvent* e) {
   press_ = last_ = e->position();
   dragged_ = false;
+  moving_.reset();
+  if (model_ && layoutMode_ && e->button() == Qt::LeftButton) moving_ = landmarkAt(press_);
+  if (moving_) movedTo_ = model_->map().landmarks()[*moving_].position;
 }
 
 void MapCanvas::mouseMoveEvent(QMouseEvent* e) {
@@ -149,7 +193,10 @@ void MapCanvas::mouseMoveEvent(QMouseEvent* e) {
   const QPointF pos = e->position();
   if (e->buttons() & Qt::LeftButton) {
     dragged_ = dragged_ || QLineF(press_, pos).length() > kDragThresholdPx;
-    if (dragged_) {
+    if (dragged_ && moving_) {
+      movedTo_ = model_->to_map(vec(pos));
+      update();
+    } else if (dragged_) {
       model_->pan(vec(pos - last_));
       last_ = pos;
       refresh();
@@ -163,6 +210,14 @@ void MapCanvas::mouseMoveEvent(QMouseEvent* e) {
 }
 
 void MapCanvas::mouseReleaseEvent(QMouseEvent* e) {
+  if (model_ && moving_ && dragged_) {
+    const size_t landmark = *moving_;
+    moving_.reset();
+    emit landmarkMoved(landmark, model_->map().landmarks()[landmark].position,
+                       model_->to_map(vec(e->position())));
+    return;
+  }
+  moving_.reset();
   if (!model_ || e->button() != Qt::LeftButton || dragged_) return;
   const kde::MapIcon* icon = iconAt(e->position());
   emit clicked(icon ? icon->params : model_->params_at(vec(e->position())));
@@ -203,6 +258,26 @@ MapPane::MapPane(QWidget* parent) : QWidget(parent) {
   connect(canvas_, &MapCanvas::hovered, this, [this](const Eigen::VectorXd& u) { emit hovered(toStd(u)); });
   connect(canvas_, &MapCanvas::hoverEnded, this, &MapPane::hoverEnded);
   connect(canvas_, &MapCanvas::clicked, this, [this](const Eigen::VectorXd& u) { emit clicked(toStd(u)); });
+
+  // Layout mode (2009 §4.1): an operator drags landmarks to a semantic layout, kept in the landmark store.
+  layoutUndo_ = new QUndoStack(this);
+  editLayout_ = new QPushButton("Edit layout");
+  editLayout_->setCheckable(true);
+  editLayout_->setEnabled(false);
+  editLayout_->setToolTip("Operators: drag landmarks to new map positions (stored, undoable)");
+  connect(editLayout_, &QPushButton::toggled, canvas_, &MapCanvas::setLayoutMode);
+  auto* undoLayout = new QPushButton("Undo move");
+  auto* redoLayout = new QPushButton("Redo move");
+  undoLayout->setEnabled(false);
+  redoLayout->setEnabled(false);
+  connect(undoLayout, &QPushButton::clicked, layoutUndo_, &QUndoStack::undo);
+  connect(redoLayout, &QPushButton::clicked, layoutUndo_, &QUndoStack::redo);
+  connect(layoutUndo_, &QUndoStack::canUndoChanged, undoLayout, &QPushButton::setEnabled);
+  connect(layoutUndo_, &QUndoStack::canRedoChanged, redoLayout, &QPushButton::setEnabled);
+  connect(canvas_, &MapCanvas::landmarkMoved, this,
+          [this](size_t landmark, const Eigen::Vector2d&, const Eigen::Vector2d& to) {
+            moveLandmark(landmark, to);
+          });
 
   // Constraints (2009 §4.3): pick a parameter, set its value, the map samples the conditional density.
   param_ = new QComboBox;
@@ -261,6 +336,9 @@ MapPane::MapPane(QWidget* parent) : QWidget(parent) {
   auto* zoomRow = new QHBoxLayout;
   zoomRow->addWidget(new QLabel("Zoom"));
   zoomRow->addWidget(zoom_, 1);
+  zoomRow->addWidget(editLayout_);
+  zoomRow->addWidget(undoLayout);
+  zoomRow->addWidget(redoLayout);
   ll->addLayout(zoomRow);
   auto* right = new QWidget;
   auto* rl = new QVBoxLayout(right);
@@ -308,6 +386,33 @@ void MapPane::setModel(std::unique_ptr<kde::MapSession> model, const ParamSpec& 
   canvas_->setMessage(model_ ? QString() : summary);
   canvas_->setModel(model_.get());
   syncZoomSlider();
+}
+
+void MapPane::setLayoutStore(kde::LandmarkStore* store) {
+  store_ = store;
+  layoutUndo_->clear();
+  editLayout_->setChecked(false);
+  editLayout_->setEnabled(store_ != nullptr);
+}
+
+void MapPane::moveLandmark(size_t landmark, const Eigen::Vector2d& to) {
+  if (!model_ || !store_ || landmark >= model_->map().permanent_count() || !to.allFinite()) return;
+  layoutUndo_->push(new MoveLandmarkCommand(this, landmark, to));
+}
+
+void MapPane::placeLandmark(size_t landmark, const Eigen::Vector2d& to) {
+  try {
+    store_->set_layout(model_->store_id(landmark), to);  // first: a failed write changes nothing
+    model_->move_landmark(landmark, to);
+  } catch (const std::exception& e) {
+    QMessageBox::warning(this, "Layout", QString("The move was not stored: %1").arg(e.what()));
+    return;
+  }
+  canvas_->refresh();
+  emit layoutChanged(QString("move landmark %1 to %2,%3")
+                         .arg(model_->store_id(landmark))
+                         .arg(to.x(), 0, 'g', 5)
+                         .arg(to.y(), 0, 'g', 5));
 }
 
 void MapPane::setSelection(const std::vector<double>& unit) {

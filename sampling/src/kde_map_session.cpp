@@ -23,6 +23,33 @@ MapSession::MapSession(const Eigen::MatrixXd& landmarks, KdeOptions kde, MapOpti
   centre_ = 0.5 * (extent.min + extent.max);  // zoom 1 fits every permanent landmark about this centre
 }
 
+std::unique_ptr<MapSession> MapSession::open(const LandmarkStore& store, const ProceduralModel& model,
+                                             MapOptions map) {
+  const std::vector<StoredLandmark> rows = store.list(model);
+  auto session = std::make_unique<MapSession>(store.normalized(model), map);
+  const std::map<int64_t, Eigen::Vector2d> layout = store.layout(model);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    session->ids_.push_back(rows[i].id);
+    if (const auto it = layout.find(rows[i].id); it != layout.end())
+      session->map_.set_position(i, it->second);
+  }
+  const MapRegion extent = session->map_.extent();
+  session->centre_ = 0.5 * (extent.min + extent.max);
+  return session;
+}
+
+void MapSession::move_landmark(size_t landmark, const Eigen::Vector2d& position) {
+  if (landmark >= map_.permanent_count())
+    throw ParamError(
+        fmt::format("map: no stored landmark {} to move (have {})", landmark, map_.permanent_count()));
+  map_.set_position(landmark, position);
+  last_.reset();
+}
+
+int64_t MapSession::store_id(size_t landmark) const {
+  return landmark < ids_.size() ? ids_[landmark] : -1;
+}
+
 void MapSession::set_viewport(double width_px, double height_px) {
   if (!(width_px > 0.0 && height_px > 0.0))
     throw ParamError(fmt::format("map viewport {} x {} px is empty", width_px, height_px));

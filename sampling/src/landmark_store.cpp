@@ -14,6 +14,16 @@
 namespace procspace::kde {
 namespace {
 
+// The semantic layout (2009 §4.1), added after version 1: writers create it when missing, readers do not.
+constexpr const char* kLayoutTable =
+    "CREATE TABLE IF NOT EXISTS layout (landmark_id INTEGER PRIMARY KEY, x REAL NOT NULL, y REAL NOT NULL,"
+    " moved_unix INTEGER NOT NULL);";
+
+int64_t now_unix() {
+  return std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
 LandmarkSource parse_source(const std::string& s, int64_t id) {
   if (s == "preset") return LandmarkSource::kPreset;
   if (s == "user") return LandmarkSource::kUser;
@@ -71,7 +81,10 @@ LandmarkStore::LandmarkStore(const std::string& path, StoreAccess access)
   if (format != "procspace-landmarks" || version != std::to_string(kLandmarkStoreVersion))
     throw FormatError(fmt::format("{}: format '{}' version '{}', expected procspace-landmarks {}",
                                   file_->what(), format, version, kLandmarkStoreVersion));
-  if (!file_->read_only()) file_->exec(kJournal);
+  if (!file_->read_only()) {
+    file_->exec(kJournal);
+    if (!tables.contains("layout")) file_->transaction([&] { file_->db().exec(kLayoutTable); });
+  }
 }
 
 LandmarkStore::~LandmarkStore() = default;
@@ -79,9 +92,7 @@ LandmarkStore::~LandmarkStore() = default;
 int64_t LandmarkStore::insert(const ProceduralModel& model, const Params& raw, LandmarkSource source,
                               const std::string& name) {
   model.spec().validate(raw);
-  const auto now =
-      std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch())
-          .count();
+  const int64_t now = now_unix();
   SQLite::Statement s(
       file_->db(),
       "INSERT INTO landmarks (model, spec_hash, params, source, name, created_unix) VALUES (?,?,?,?,?,?)");
@@ -188,12 +199,65 @@ Eigen::MatrixXd LandmarkStore::normalized(const ProceduralModel& model) const {
 }
 
 void LandmarkStore::remove(int64_t id) {
-  const int removed = file_->guard([&] {
+  int removed = 0;
+  file_->transaction([&] {
     SQLite::Statement s(file_->db(), "DELETE FROM landmarks WHERE id = ?");
     s.bind(1, id);
-    return s.exec();
+    removed = s.exec();
+    SQLite::Statement l(file_->db(), "DELETE FROM layout WHERE landmark_id = ?");
+    l.bind(1, id);
+    l.exec();
   });
   if (removed == 0) throw ParamError(fmt::format("landmark store: no landmark with id {}", id));
+}
+
+std::map<int64_t, Eigen::Vector2d> LandmarkStore::layout(const ProceduralModel& model) const {
+  std::map<int64_t, Eigen::Vector2d> out;
+  if (!file_->tables().contains("layout")) return out;  // a store from before the layout, opened read-only
+  file_->guard([&] {
+    SQLite::Statement q(
+        file_->db(),
+        "SELECT layout.landmark_id, layout.x, layout.y FROM layout JOIN landmarks ON "
+        "landmarks.id = layout.landmark_id WHERE landmarks.model = ? ORDER BY layout.landmark_id");
+    q.bind(1, model.name());
+    while (q.executeStep()) {
+      const int64_t id = q.getColumn(0).getInt64();
+      const SQLite::Column x = q.getColumn(1), y = q.getColumn(2);
+      const bool numbers = (x.isFloat() || x.isInteger()) && (y.isFloat() || y.isInteger());
+      if (!numbers || !std::isfinite(x.getDouble()) || !std::isfinite(y.getDouble()))
+        throw FormatError(fmt::format("{}: layout row of landmark {}: position is not two finite numbers",
+                                      file_->what(), id));
+      out.emplace(id, Eigen::Vector2d(x.getDouble(), y.getDouble()));
+    }
+  });
+  return out;
+}
+
+void LandmarkStore::set_layout(int64_t id, const Eigen::Vector2d& position) {
+  if (!position.allFinite())
+    throw ParamError(fmt::format("landmark store: layout position of landmark {} is not finite", id));
+  file_->transaction([&] {
+    SQLite::Statement q(file_->db(), "SELECT COUNT(*) FROM landmarks WHERE id = ?");
+    q.bind(1, id);
+    q.executeStep();
+    if (q.getColumn(0).getInt64() == 0)
+      throw ParamError(fmt::format("landmark store: no landmark with id {}", id));
+    SQLite::Statement s(file_->db(),
+                        "INSERT OR REPLACE INTO layout (landmark_id, x, y, moved_unix) VALUES (?,?,?,?)");
+    s.bind(1, id);
+    s.bind(2, position.x());
+    s.bind(3, position.y());
+    s.bind(4, now_unix());
+    s.exec();
+  });
+}
+
+void LandmarkStore::clear_layout(int64_t id) {
+  file_->transaction([&] {
+    SQLite::Statement s(file_->db(), "DELETE FROM layout WHERE landmark_id = ?");
+    s.bind(1, id);
+    s.exec();
+  });
 }
 
 size_t LandmarkStore::count(const std::string& model) const {

@@ -4,8 +4,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include "procspace/models/error.hpp"
@@ -211,6 +213,50 @@ TEST(KdeLandmarkStore, ReadOnlyListsAndNeverWrites) {
   EXPECT_EQ(store.list(m).size(), 1u);
   EXPECT_THROW(store.add(m, {1.0, 0.0, 1.0}, LandmarkSource::kUser), Error);
   EXPECT_EQ(file_bytes(path), before);
+  std::filesystem::remove(path);
+}
+
+// The semantic layout (2009 §4.1): a writer adds the `layout` table to an older store, a reader never does;
+// positions are kept across sessions, validated on read and removed with their landmark.
+TEST(KdeLandmarkStore, LayoutIsKeptMigratedByWritersOnlyAndValidated) {
+  const ThreeParams m;
+  const std::string path = temp_db("layout");
+  int64_t low = 0, high = 0;
+  {
+    LandmarkStore store(path);
+    store.seed_presets(m);
+    low = store.list(m)[0].id;
+    high = store.list(m)[1].id;
+  }
+  raw_sql(path, "DROP TABLE layout");  // a store written before the layout
+  const std::string before = file_bytes(path);
+  {
+    const LandmarkStore reader(path, StoreAccess::kReadOnly);
+    EXPECT_TRUE(reader.layout(m).empty());
+  }
+  EXPECT_EQ(file_bytes(path), before);
+  {
+    LandmarkStore store(path);  // migrates
+    EXPECT_TRUE(store.layout(m).empty());
+    store.set_layout(low, {0.5, -0.25});
+    store.set_layout(high, {1.0, 2.0});
+    store.set_layout(high, {-1.0, 3.0});  // a second move replaces the first
+    EXPECT_THROW(store.set_layout(high + 100, {0.0, 0.0}), ParamError);
+    EXPECT_THROW(store.set_layout(low, {std::nan(""), 0.0}), ParamError);
+  }
+  {
+    LandmarkStore store(path);  // the next session sees the layout
+    const std::map<int64_t, Eigen::Vector2d> layout = store.layout(m);
+    ASSERT_EQ(layout.size(), 2u);
+    EXPECT_EQ(layout.at(low), Eigen::Vector2d(0.5, -0.25));
+    EXPECT_EQ(layout.at(high), Eigen::Vector2d(-1.0, 3.0));
+    store.clear_layout(low);
+    store.remove(high);
+    EXPECT_TRUE(store.layout(m).empty());
+    store.set_layout(low, {0.0, 0.0});
+  }
+  raw_sql(path, "UPDATE layout SET x = 'left'");
+  EXPECT_THROW(LandmarkStore(path).layout(m), FormatError);
   std::filesystem::remove(path);
 }
 

@@ -4,9 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <random>
 
 #include "procspace/models/error.hpp"
+#include "procspace/models/procedural_model.hpp"
 
 namespace procspace::kde {
 namespace {
@@ -93,6 +97,39 @@ TEST(MapSession, IconsRespectTheConstraints) {
   EXPECT_THROW(m.set_constraints({{7, 0.5}}), ParamError);
   m.set_constraints({});
   EXPECT_TRUE(m.satisfies(free[0].params));
+}
+
+// A session opened from a store puts each landmark at its layout position (M(y) there is the landmark), and
+// the transient landmarks it samples are never written to the store (2008 §5.1).
+TEST(MapSession, OpensTheStoredLayoutAndNeverWritesTransientLandmarks) {
+  const ProceduralModel& containers = model("containers");
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("procspace_map_session_" + std::to_string(::getpid()) + ".sqlite"))
+                               .string();
+  std::filesystem::remove(path);
+  LandmarkStore store(path);
+  store.seed_presets(containers);
+  const std::vector<StoredLandmark> rows = store.list(containers);
+  const Eigen::Vector2d far(3.0, -2.0);
+  store.set_layout(rows[2].id, far);
+  const size_t stored = store.count(containers.name());
+
+  const std::unique_ptr<MapSession> session = MapSession::open(store, containers);
+  EXPECT_EQ(session->store_id(2), rows[2].id);
+  EXPECT_EQ(session->map().landmarks()[2].position, far);
+  const Eigen::VectorXd unit = store.normalized(containers).row(2).transpose();
+  EXPECT_LT((session->map().manifold(far) - unit).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_TRUE(session->map().extent().contains(far));  // zoom 1 fits the moved landmark
+  session->set_viewport(800, 600);
+  session->set_view(far, 8.0);
+  const MapRefresh r = session->refresh();
+  EXPECT_GT(r.refined + r.sampled, 0u);
+  EXPECT_EQ(store.count(containers.name()), stored);
+  // A layout move in the session (the explorer stores it too) changes M(y) at once.
+  session->move_landmark(0, {-4.0, 4.0});
+  EXPECT_EQ(session->map().landmarks()[0].position, Eigen::Vector2d(-4.0, 4.0));
+  EXPECT_THROW(session->move_landmark(session->map().permanent_count(), {0.0, 0.0}), ParamError);
+  std::filesystem::remove(path);
 }
 
 }  // namespace

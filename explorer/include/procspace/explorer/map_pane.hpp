@@ -1,17 +1,21 @@
 // The design map mode (Talton et al. 2009, the KDE baseline): a map of the landmarks on the PCA plane with
 // thumbnail icons (pan by drag, zoom by wheel or slider), the model under the cursor in the view beside it,
-// click to select, and a constraint list (fix parameters, the icons become conditional samples). All map
-// logic is kde::MapSession's; this pane draws it and forwards input.
+// click to select, an operator's layout mode (drag landmarks, undoable, stored), and a constraint list (fix
+// parameters, the icons become conditional samples). All map logic is kde::MapSession's; this pane draws it
+// and forwards input.
 #pragma once
 #include <QHash>
 #include <QImage>
 #include <QWidget>
 #include <memory>
+#include <optional>
 
 #include "procspace/models/param_spec.hpp"
 #include "procspace/sampling/kde/map_session.hpp"
 
 class QComboBox;
+class QPushButton;
+class QUndoStack;
 class QDoubleSpinBox;
 class QLabel;
 class QListWidget;
@@ -33,6 +37,10 @@ class MapCanvas : public QWidget {
   void refresh();
   const std::vector<kde::MapIcon>& icons() const { return icons_; }
   void setIconImages(const QHash<QString, QImage>* images, const ParamSpec* spec);
+  // Layout mode (2009 §4.1): a drag that starts on a stored landmark (its icon or dot) moves it, emitting
+  // landmarkMoved on release; elsewhere a drag pans as usual.
+  void setLayoutMode(bool on);
+  bool layoutMode() const { return layoutMode_; }
   QSize sizeHint() const override { return {640, 560}; }
   QSize minimumSizeHint() const override { return {240, 200}; }
 
@@ -42,6 +50,7 @@ class MapCanvas : public QWidget {
   void hovered(const Eigen::VectorXd& unit);
   void hoverEnded();
   void clicked(const Eigen::VectorXd& unit);
+  void landmarkMoved(size_t landmark, const Eigen::Vector2d& from, const Eigen::Vector2d& to);
 
  protected:
   void paintEvent(QPaintEvent*) override;
@@ -55,6 +64,7 @@ class MapCanvas : public QWidget {
 
  private:
   const kde::MapIcon* iconAt(const QPointF& px) const;
+  std::optional<size_t> landmarkAt(const QPointF& px) const;  // a stored landmark's icon or dot
   kde::MapSession* model_ = nullptr;
   QString message_;
   std::vector<kde::MapIcon> icons_;
@@ -65,6 +75,9 @@ class MapCanvas : public QWidget {
   QPointF press_;
   QPointF last_;
   bool dragged_ = false;
+  bool layoutMode_ = false;
+  std::optional<size_t> moving_;  // the landmark a layout drag moves
+  Eigen::Vector2d movedTo_;       // where it is, on Pi
 };
 
 class MapPane : public QWidget {
@@ -87,6 +100,11 @@ class MapPane : public QWidget {
   void addConstraint(size_t index, double value);
   void clearConstraints();
   static QString thumbnailKey(const Params& raw);
+  // Where layout moves are kept (not owned; null: layout mode is off and disabled).
+  void setLayoutStore(kde::LandmarkStore* store);
+  QUndoStack* layoutUndo() const { return layoutUndo_; }
+  // Layout mode: moves stored landmark i to `to` on the map and in the store, one undoable step.
+  void moveLandmark(size_t landmark, const Eigen::Vector2d& to);
 
  signals:
   void iconsChanged();
@@ -95,9 +113,11 @@ class MapPane : public QWidget {
   void clicked(const std::vector<double>& unit);
   void constraintsChanged(const QString& description);  // e.g. "body.height = 0.8, ..." or "none"
   void saveRequested();
+  void layoutChanged(const QString& description);  // e.g. "move landmark 12 to 0.31,-0.2"
 
  private:
   void applyConstraints();
+  void placeLandmark(size_t landmark, const Eigen::Vector2d& to);  // store, session, repaint, log
   void syncZoomSlider();
   std::unique_ptr<kde::MapSession> model_;
   ParamSpec spec_;
@@ -110,6 +130,10 @@ class MapPane : public QWidget {
   QDoubleSpinBox* value_;
   QListWidget* constraintList_;
   QLabel* summary_;
+  QPushButton* editLayout_;
+  QUndoStack* layoutUndo_;
+  kde::LandmarkStore* store_ = nullptr;
+  friend class MoveLandmarkCommand;
 };
 
 }  // namespace procspace::explorer

@@ -3,6 +3,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -58,8 +59,17 @@ class LandmarkStore {
   std::vector<StoredLandmark> list(const ProceduralModel& model) const;
   // The listed rows normalized with model.spec(), N by d, ready for KernelDensity.
   Eigen::MatrixXd normalized(const ProceduralModel& model) const;
-  // Throws ParamError if no row has this id.
+  // Throws ParamError if no row has this id. Its layout position goes with it.
   void remove(int64_t id);
+
+  // The semantic layout of 2009 §4.1: map positions on the plane Pi that an operator gave landmarks, by id
+  // (table `layout`; a store without it has none). Throws FormatError naming the row for a non-finite value.
+  std::map<int64_t, Eigen::Vector2d> layout(const ProceduralModel& model) const;
+  // Stores landmark id's map position (creating the table in an older store). Throws ParamError for an
+  // unknown id or a non-finite position.
+  void set_layout(int64_t id, const Eigen::Vector2d& position);
+  // Back to its projection; nothing happens for a landmark without a layout position.
+  void clear_layout(int64_t id);
   size_t count(const std::string& model) const;
 
  private:

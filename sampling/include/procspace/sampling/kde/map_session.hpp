@@ -4,6 +4,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "procspace/sampling/kde/design_map.hpp"
+#include "procspace/sampling/kde/landmark_store.hpp"
 
 namespace procspace::kde {
 
@@ -29,6 +31,10 @@ class MapSession {
   explicit MapSession(const Eigen::MatrixXd& landmarks, MapOptions map = {})
       : MapSession(landmarks, kde_options_for(landmarks.rows()), map) {}
   MapSession(const Eigen::MatrixXd& landmarks, KdeOptions kde, MapOptions map);
+  // The map of the store's landmarks of `model` (oldest first), each at its semantic-layout position if the
+  // store has one (2009 §4.1), else at its projection. Reads only. Throws like LandmarkStore::list.
+  static std::unique_ptr<MapSession> open(const LandmarkStore& store, const ProceduralModel& model,
+                                          MapOptions map = {});
 
   void set_viewport(double width_px, double height_px);  // throws ParamError unless both are positive
   const Viewport& viewport() const { return viewport_; }
@@ -56,6 +62,13 @@ class MapSession {
   const Constraints& constraints() const { return map_.constraints(); }
   bool satisfies(const Eigen::VectorXd& params, double tolerance = 1e-9) const;
 
+  // Layout mode (2009 §4.1): puts permanent landmark i at `position` on Pi; M(y) and the zoom-1 extent
+  // follow. The caller stores it (LandmarkStore::set_layout with store_id(i)). Throws ParamError for a bad
+  // index.
+  void move_landmark(size_t landmark, const Eigen::Vector2d& position);
+  // The store id of permanent landmark i (open()), or -1 for a session built from a matrix.
+  int64_t store_id(size_t landmark) const;
+
   // A model saved in any interface joins the map at once, as a session landmark (the store keeps it).
   size_t add_landmark(const Eigen::VectorXd& params);
   const DesignMap& map() const { return map_; }
@@ -68,6 +81,7 @@ class MapSession {
   Viewport viewport_;
   Eigen::Vector2d centre_ = Eigen::Vector2d::Zero();
   double zoom_ = 1.0;
+  std::vector<int64_t> ids_;  // store ids of the permanent landmarks (open())
   std::map<size_t, Eigen::VectorXd> conditioned_;
   using ViewKey = std::array<double, 6>;  // centre, zoom, viewport, landmark count
   ViewKey view_key() const;
