@@ -712,7 +712,8 @@ void MainWindow::openMap() {
     QElapsedTimer clock;
     clock.start();
     auto map = kde::MapSession::open(*landmarks_, model);
-    map_->setLayoutStore(landmarks_.get());
+    map_->setLayoutStore(studyMode_ ? nullptr
+                                    : landmarks_.get());  // operators edit the layout, not participants
     const size_t n = landmarks_->count(model.name());
     map_->setModel(std::move(map), space_->spec(),
                    QString("%1 landmarks of %2 in %3 (%4 presets added now); density built in %5 ms")

@@ -154,17 +154,18 @@ TEST_F(KdeCli, BadCsvsExitTwoNamingFileAndRow) {
 
 TEST_F(KdeCli, MapWritesAPngWithIcons) {
   const RunResult r = run_procspace("map containers --width 320 --height 240 --icon-px 48 --icons 6 --out " +
-                                    path("map.png"));
+                                    path("map.png") + " --json " + path("map.json"));
   if (r.code != 0 && r.output.find("OSMesa") != std::string::npos)
     GTEST_SKIP() << "no OSMesa context: " << r.output;
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(png_size(path("map.png")), (std::pair<int, int>{320, 240}));
-  const auto at = r.output.find(" icons -> ");
+  const auto at = r.output.find(" icons of target 6");
   ASSERT_NE(at, std::string::npos) << r.output;
   const auto start = r.output.rfind(' ', at - 1) + 1;
   const int icons = std::stoi(r.output.substr(start, at - start));
   EXPECT_GE(icons, 1) << r.output;
   EXPECT_LE(icons, 6) << r.output;
+  EXPECT_NE(slurp(path("map.json")).find("\"target\": 6"), std::string::npos);
   // Zoomed in on one point, refinement adds transient landmarks and still shows icons.
   const RunResult zoomed = run_procspace(
       "map containers --zoom 8 --width 320 --height 240 --icon-px 48 --out " + path("zoom.png"));
@@ -178,6 +179,18 @@ TEST_F(KdeCli, MapWritesAPngWithIcons) {
   EXPECT_EQ(png_size(path("db.png")), (std::pair<int, int>{320, 240}));
   EXPECT_EQ(run_procspace("map containers --zoom 0 --out " + path("z.png")).code, 2);
   EXPECT_EQ(run_procspace("map containers --center 1 --out " + path("z.png")).code, 2);
+  // Layout moves (2009 §4.1) are kept in a store; bad ones are refused with one line.
+  const RunResult moved =
+      run_procspace("map containers --landmarks " + path("l.sqlite") +
+                    " --width 320 --height 240 --icon-px 48 --move 2:1.5,-0.5 --out " + path("moved.png"));
+  ASSERT_EQ(moved.code, 0) << moved.output;
+  EXPECT_NE(moved.output.find("landmark 2 (id 3) moved to 1.5,-0.5"), std::string::npos) << moved.output;
+  EXPECT_EQ(run_procspace("map containers --move 2:1,1 --out " + path("z.png")).code, 2);  // no store
+  EXPECT_EQ(
+      run_procspace("map containers --landmarks " + path("l.sqlite") + " --move 2=1,1 --out " + path("z.png"))
+          .code,
+      2);
+  EXPECT_EQ(run_procspace("map containers --at 99 --out " + path("z.png")).code, 2);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <QUndoStack>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -85,6 +86,39 @@ TEST(MapPane, CanvasShowsWhatProcspaceMapRenders) {
     for (size_t s = 0; s < params.size(); ++s)
       EXPECT_NEAR(icons[i].params[Eigen::Index(s)], params[s], 1e-12);
   }
+}
+
+// Layout mode (2009 §4.1): a move is stored, used by the session at once, logged, undone and redone.
+TEST(MapPane, LayoutMovesAreStoredUndoableAndLogged) {
+  testing::qt_app();
+  const std::string db = std::string(PROCSPACE_BINARY_DIR) + "/test_out/explorer_map/layout.sqlite";
+  std::filesystem::create_directories(std::filesystem::path(db).parent_path());
+  std::filesystem::remove(db);
+  const ProceduralModel& containers = model("containers");
+  kde::LandmarkStore store(db);
+  store.seed_presets(containers);
+  MapPane pane;
+  pane.resize(900, 600);
+  pane.setLayoutStore(&store);
+  pane.setModel(kde::MapSession::open(store, containers), containers.spec(), "test");
+  pane.show();
+  QStringList log;
+  QObject::connect(&pane, &MapPane::layoutChanged, [&](const QString& text) { log << text; });
+  const int64_t id = pane.model()->store_id(2);
+  const Eigen::Vector2d from = pane.model()->map().landmarks()[2].position, to(2.5, -1.5);
+  pane.moveLandmark(2, to);
+  EXPECT_EQ(pane.model()->map().landmarks()[2].position, to);
+  EXPECT_EQ(store.layout(containers).at(id), to);
+  ASSERT_EQ(log.size(), 1);
+  EXPECT_TRUE(log[0].startsWith(QString("move landmark %1 to 2.5,-1.5").arg(id))) << log[0].toStdString();
+  pane.layoutUndo()->undo();
+  EXPECT_EQ(pane.model()->map().landmarks()[2].position, from);
+  EXPECT_EQ(store.layout(containers).at(id), from);
+  pane.layoutUndo()->redo();
+  EXPECT_EQ(kde::MapSession::open(store, containers)->map().landmarks()[2].position, to);  // the next session
+  pane.setLayoutStore(nullptr);  // a study participant: no layout edits
+  pane.moveLandmark(2, from);
+  EXPECT_EQ(pane.model()->map().landmarks()[2].position, to);
 }
 
 }  // namespace
