@@ -206,7 +206,7 @@ MapRefresh DesignMap::refresh(Eigen::Vector2d centre, double zoom, const Viewpor
     in_view += region.contains(l.position) ? 1 : 0;
     near = near || neighbourhood.contains(l.position);
   }
-  // Every new transient landmark is a local sample near M(centre) with alpha = local_alpha / zoom
+  // Every new transient landmark is a local sample near M(centre) with Sigma_0 = local_kernel at this zoom
   // (2009 §4.2, §6.1), from one sampler built on first use: G(x; M(c), S0) f^(x) / phi, or G(x; M(c), S0)
   // itself when no landmark projects near the view (2008 §5.1: the product would put nothing there).
   std::optional<Kernel> sigma0;
