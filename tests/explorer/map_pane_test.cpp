@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <QApplication>
+#include <QMouseEvent>
 #include <QUndoStack>
 #include <filesystem>
 #include <fstream>
@@ -116,6 +118,26 @@ TEST(MapPane, LayoutMovesAreStoredUndoableAndLogged) {
   EXPECT_EQ(store.layout(containers).at(id), from);
   pane.layoutUndo()->redo();
   EXPECT_EQ(kde::MapSession::open(store, containers)->map().landmarks()[2].position, to);  // the next session
+  // A drag in layout mode that starts on a stored landmark's icon moves that landmark.
+  const kde::MapIcon* icon = nullptr;
+  for (const kde::MapIcon& i : pane.canvas()->icons())
+    if (!i.transient) icon = &i;
+  ASSERT_NE(icon, nullptr);
+  const size_t dragged = icon->landmark;
+  const QPointF start(icon->screen.x(), icon->screen.y()), end = start + QPointF(60.0, 40.0);
+  const Eigen::Vector2d target = pane.model()->to_map({end.x(), end.y()});
+  pane.canvas()->setLayoutMode(true);
+  auto send = [&](QEvent::Type type, const QPointF& at, Qt::MouseButtons buttons) {
+    QMouseEvent e(type, at, pane.canvas()->mapToGlobal(at), Qt::LeftButton, buttons, Qt::NoModifier);
+    QApplication::sendEvent(pane.canvas(), &e);
+  };
+  send(QEvent::MouseButtonPress, start, Qt::LeftButton);
+  send(QEvent::MouseMove, (start + end) / 2, Qt::LeftButton);
+  send(QEvent::MouseMove, end, Qt::LeftButton);
+  send(QEvent::MouseButtonRelease, end, Qt::NoButton);
+  EXPECT_LT((pane.model()->map().landmarks()[dragged].position - target).norm(), 1e-9);
+  EXPECT_LT((store.layout(containers).at(pane.model()->store_id(dragged)) - target).norm(), 1e-9);
+  EXPECT_EQ(log.size(), 4);  // the move, its undo and redo, the drag
   pane.setLayoutStore(nullptr);  // a study participant: no layout edits
   pane.moveLandmark(2, from);
   EXPECT_EQ(pane.model()->map().landmarks()[2].position, to);
