@@ -21,6 +21,7 @@ void add_sampling_commands(CLI::App& app);  // qmc, sample, ctree-plot
 void add_train_commands(CLI::App& app);     // train, encode, decode, cv, eval, grid, pipeline
 void add_study_commands(CLI::App& app);     // study validate, default, simulate, report, export
 void add_kde_commands(CLI::App& app);       // kde logpdf, kde sample, map
+void add_report_command(CLI::App& app);     // report
 
 // Option checks CLI11 runs at parse time, before any work; a refusal reads "--opt: 'VALUE' is not ...".
 // A whole number in [lo, hi]: digits with an optional sign, no fraction, exponent or overflow.

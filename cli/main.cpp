@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   procspace::cli::add_train_commands(app);
   procspace::cli::add_study_commands(app);
   procspace::cli::add_kde_commands(app);
+  procspace::cli::add_report_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -32,6 +32,7 @@
 #include "procspace/train/latent_quality.hpp"
 #include "procspace/train/latent_sheet.hpp"
 #include "procspace/train/plot.hpp"
+#include "procspace/train/report.hpp"
 
 namespace procspace::cli {
 namespace {
@@ -749,6 +750,7 @@ void run_pipeline(const PipelineArgs& a) {
   fmt::print("{:<9} {:<5} {:>9}  {}\n", "stage", "", "time", "result");
   for (const StageReport& r : reports)
     fmt::print("{:<9} {:<5} {:>9}  {}\n", r.name, r.status, format_duration(r.seconds), r.summary);
+  fmt::print("report: {}\n", write_run_report(a.out));
 }
 
 }  // namespace

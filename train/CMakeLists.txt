@@ -6,6 +6,9 @@ find_package(Torch REQUIRED)
 procspace_add_library(train
   PUBLIC_DEPS procspace::features procspace::sampling
   PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# Figures (src/plot.cpp) are drawn with PLplot's cairo drivers (memcairo for PNG, svgcairo for SVG).
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+target_link_libraries(procspace_train PRIVATE PkgConfig::PLPLOT)
 
 # The plugin compiles the torch-free sources it calls itself instead of linking procspace_train, so that
 # procspace_train can depend on it (a module may not be in a link cycle) and every program that links

@@ -47,7 +47,7 @@ Image read_png(const std::string& path) {
 
 Image compose_sheet(const std::vector<Image>& tiles, const std::vector<std::string>& labels, int columns) {
   if (tiles.empty() || columns <= 0) throw Error("sheet needs at least one tile and one column");
-  const int w = tiles[0].width, h = tiles[0].height, label_h = std::max(16, h / 8);
+  const int w = tiles[0].width, h = tiles[0].height, label_h = labels.empty() ? 0 : std::max(20, h / 6);
   const int cols = std::min<int>(columns, static_cast<int>(tiles.size()));
   const int rows = (static_cast<int>(tiles.size()) + cols - 1) / cols;
   cv::Mat sheet(rows * (h + label_h), cols * w, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -63,10 +63,15 @@ Image compose_sheet(const std::vector<Image>& tiles, const std::vector<std::stri
     }
     const int x = static_cast<int>(i % cols) * w, y = static_cast<int>(i / cols) * (h + label_h);
     to_mat(rgb).copyTo(sheet(cv::Rect(x, y, w, h)));
-    if (i < labels.size()) {
-      const double scale = std::max(0.35, label_h / 40.0);
-      cv::putText(sheet, labels[i], cv::Point(x + 4, y + h + label_h * 3 / 4), cv::FONT_HERSHEY_SIMPLEX,
-                  scale, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+    if (i < labels.size()) {  // anti-aliased, as large as the strip allows, shrunk to fit the tile's width
+      double scale = label_h / 30.0;
+      int baseline = 0;
+      const cv::Size text = cv::getTextSize(labels[i], cv::FONT_HERSHEY_SIMPLEX, scale, 1, &baseline);
+      if (text.width > w - 6) scale *= double(w - 6) / text.width;
+      const cv::Size fitted = cv::getTextSize(labels[i], cv::FONT_HERSHEY_SIMPLEX, scale, 1, &baseline);
+      cv::putText(sheet, labels[i],
+                  cv::Point(x + (w - fitted.width) / 2, y + h + (label_h + fitted.height) / 2),
+                  cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
     }
   }
   cv::cvtColor(sheet, sheet, cv::COLOR_BGR2RGB);

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -16,13 +18,15 @@
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
 #include "procspace/models/procedural_model.hpp"
+#include "procspace/train/plot.hpp"
+#include "procspace/train/report.hpp"
 
 namespace procspace::study {
 namespace {
 
-struct Rgb {
-  uint8_t r, g, b;
-};
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+using train::Rgb;
 
 // Figure 8's colours: red for the latent explorer ("our system"), blue for the sliders (conventional).
 Rgb colour(Interface interface) {
@@ -59,49 +63,6 @@ double rms(const std::vector<double>& a, const std::vector<double>& b) {
 
 std::string population(bool simulated) {
   return simulated ? "simulated" : "participants";
-}
-
-void fill(Image& image, int x0, int y0, int x1, int y1, Rgb c) {
-  x0 = std::clamp(x0, 0, image.width), x1 = std::clamp(x1, 0, image.width);
-  y0 = std::clamp(y0, 0, image.height), y1 = std::clamp(y1, 0, image.height);
-  for (int y = y0; y < y1; ++y)
-    for (int x = x0; x < x1; ++x) image.at(x, y, 0) = c.r, image.at(x, y, 1) = c.g, image.at(x, y, 2) = c.b;
-}
-
-struct Bar {
-  Stat stat;
-  Rgb colour;
-};
-
-// Bars from 0 up to their mean, error bars of one sd, grid lines every grid_step (axis 0..axis_max).
-Image bar_tile(const std::vector<Bar>& bars, double axis_max, double grid_step, int width, int height) {
-  Image tile(width, height, 3, 255);
-  const int top = 10, bottom = height - 6;
-  auto y_of = [&](double v) {
-    return bottom - int(std::lround((bottom - top) * std::clamp(v / axis_max, 0.0, 1.0)));
-  };
-  for (double g = 0.0; g <= axis_max + 1e-9; g += grid_step)
-    fill(tile, 0, y_of(g), width, y_of(g) + 1, {210, 210, 210});
-  const int slot = width / int(std::max<size_t>(1, bars.size()));
-  for (size_t i = 0; i < bars.size(); ++i) {
-    const int x0 = int(i) * slot + slot / 5, x1 = int(i + 1) * slot - slot / 5, xm = (x0 + x1) / 2;
-    if (bars[i].stat.n == 0) continue;
-    fill(tile, x0, y_of(bars[i].stat.mean), x1, bottom, bars[i].colour);
-    const int lo = y_of(bars[i].stat.mean - bars[i].stat.sd), hi = y_of(bars[i].stat.mean + bars[i].stat.sd);
-    fill(tile, xm - 1, hi, xm + 2, lo + 1, {30, 30, 30});
-    fill(tile, xm - 8, hi, xm + 9, hi + 2, {30, 30, 30});
-    fill(tile, xm - 8, lo - 1, xm + 9, lo + 1, {30, 30, 30});
-  }
-  fill(tile, 0, bottom, width, bottom + 2, {60, 60, 60});
-  return tile;
-}
-
-double nice_step(double max_value, int lines) {
-  const double raw = std::max(1e-9, max_value / lines);
-  const double p = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0, 10.0})
-    if (m * p >= raw) return m * p;
-  return 10.0 * p;
 }
 
 std::string num(double v, int digits = 2) {
@@ -318,6 +279,157 @@ std::string markdown(const Computed& c) {
   return md.str();
 }
 
+std::string task_category(const TaskStats& s) {
+  return fmt::format("{} #{} {} ({})", s.group, s.task_index + 1, to_string(s.kind), short_name(s.interface));
+}
+
+std::string n_text(size_t lo, size_t hi) {
+  return lo == hi ? fmt::format("n = {}", lo) : fmt::format("n = {}-{}", lo, hi);
+}
+
+bool has_bars(const train::Figure& f) {
+  for (const train::Series& s : f.series)
+    for (double v : s.y)
+      if (std::isfinite(v)) return true;
+  return false;
+}
+
+// Grouped bars over the (group, task) rows: one series per population, mean and one-sd error bar.
+train::Figure task_bars(const Report& r, bool replicate_only,
+                        const std::function<Stat(const TaskStats&)>& metric) {
+  train::Figure f;
+  f.x_label = "group, task, interface";
+  for (const TaskStats& s : r.tasks)
+    if ((!replicate_only || s.kind == TaskKind::kReplicate) &&
+        std::find(f.categories.begin(), f.categories.end(), task_category(s)) == f.categories.end())
+      f.categories.push_back(task_category(s));
+  for (bool simulated : {false, true}) {
+    train::Series series{"",
+                         {},
+                         std::vector<double>(f.categories.size(), kNaN),
+                         train::palette(simulated ? 1 : 0),
+                         std::vector<double>(f.categories.size(), kNaN)};
+    size_t lo = SIZE_MAX, hi = 0;
+    for (const TaskStats& s : r.tasks) {
+      const auto k = std::find(f.categories.begin(), f.categories.end(), task_category(s));
+      const Stat st = metric(s);
+      if (s.simulated != simulated || k == f.categories.end() || st.n == 0) continue;
+      const size_t i = size_t(k - f.categories.begin());
+      series.y[i] = st.mean, series.error[i] = st.n > 1 ? st.sd : kNaN;
+      lo = std::min(lo, st.n), hi = std::max(hi, st.n);
+    }
+    if (hi == 0) continue;
+    series.label = fmt::format("{} ({})", population(simulated), n_text(lo, hi));
+    f.series.push_back(std::move(series));
+  }
+  return f;
+}
+
+// Table 2's times (Group A: design with the sliders, then replicate with ours; Group B the other way).
+void add_paper_times(train::Figure& f) {
+  const std::map<std::string, std::pair<double, double>> paper{{"A design", {25, 5.8}},
+                                                               {"A replicate", {4.1, 1.2}},
+                                                               {"B design", {3.1, 0.9}},
+                                                               {"B replicate", {37, 9.6}}};
+  train::Series s{"paper, Table 2", {}, {}, {150, 150, 150}};
+  bool any = false;
+  for (const std::string& c : f.categories) {
+    std::istringstream words(c);
+    std::string group, task, kind;
+    words >> group >> task >> kind;
+    const auto p = paper.find(group + " " + kind);
+    s.y.push_back(p == paper.end() ? kNaN : p->second.first);
+    s.error.push_back(p == paper.end() ? kNaN : p->second.second);
+    any = any || p != paper.end();
+  }
+  if (any) f.series.push_back(std::move(s));
+}
+
+// Figure 8: per questionnaire item a bar per interface (and population), mean and one-sd error bar.
+train::Figure likert_figure(const Report& r) {
+  train::Figure f;
+  f.title = "Figure 8: questionnaire";
+  f.x_label = "item";
+  f.y_label = fmt::format("answer (1 = strongly disagree, {} = strongly agree)", r.study.questionnaire.scale);
+  f.y_from_zero = true;
+  for (const LikertItem& item : r.study.questionnaire.items)
+    for (const ItemStats& i : r.items)
+      if (i.item_id == item.id) {
+        f.categories.push_back(item.id);
+        break;
+      }
+  std::vector<std::tuple<bool, std::string>> keys;  // (simulated, interface) in order of appearance
+  for (const ItemStats& i : r.items)
+    if (std::find(keys.begin(), keys.end(), std::tuple{i.simulated, i.interface}) == keys.end())
+      keys.emplace_back(i.simulated, i.interface);
+  for (const auto& [simulated, interface] : keys) {
+    const auto parsed = parse_interface(interface);
+    train::Series s{"",
+                    {},
+                    std::vector<double>(f.categories.size(), kNaN),
+                    parsed ? colour(*parsed) : Rgb{120, 120, 120},
+                    std::vector<double>(f.categories.size(), kNaN)};
+    if (simulated)
+      s.color = {Rgb::value_type(s.color[0] / 2 + 100), Rgb::value_type(s.color[1] / 2 + 100),
+                 Rgb::value_type(s.color[2] / 2 + 100)};
+    size_t lo = SIZE_MAX, hi = 0;
+    for (const ItemStats& i : r.items) {
+      if (i.simulated != simulated || i.interface != interface) continue;
+      const size_t k =
+          size_t(std::find(f.categories.begin(), f.categories.end(), i.item_id) - f.categories.begin());
+      s.y[k] = i.value.mean, s.error[k] = i.value.n > 1 ? i.value.sd : kNaN;
+      lo = std::min(lo, i.value.n), hi = std::max(hi, i.value.n);
+    }
+    s.label = fmt::format("{}{} ({})", simulated ? "simulated, " : "",
+                          interface.empty() ? "asked once" : interface, n_text(lo, hi));
+    f.series.push_back(std::move(s));
+  }
+  f.references.push_back({double(r.study.questionnaire.scale), false, "top of the scale"});
+  return f;
+}
+
+std::string html_report(const Computed& c, const std::vector<std::pair<std::string, std::string>>& figures) {
+  const Report& r = c.report;
+  std::string body;
+  if (r.simulated > 0)
+    body += fmt::format(
+        "<p><b>{} of the {} participants are SIMULATED</b> (procspace study simulate): their rows "
+        "measure the simulator, not people, and are reported apart.</p>\n",
+        r.simulated, r.simulated + r.people);
+  body += fmt::format("<p>Model {}; {} people, {} simulated participants; groups: ",
+                      train::html_escape(r.study.model), r.people, r.simulated);
+  for (const Group& g : groups(r.study))
+    body += fmt::format("{}: {}. ", train::html_escape(g.name),
+                        train::html_escape(group_description(r.study, g.name)));
+  body += "</p>\n<h2>Tasks (Table 2)</h2>\n";
+  std::vector<std::vector<std::string>> rows;
+  for (const TaskStats& s : r.tasks)
+    rows.push_back(
+        {population(s.simulated), s.group, fmt::format("#{} {}", s.task_index + 1, to_string(s.kind)),
+         to_string(s.interface), mu_sigma(s.minutes),
+         s.satisfied_asked
+             ? fmt::format("{} ({} of {})", num(s.satisfied_percent(), 1), s.satisfied_yes, s.satisfied_asked)
+             : "-",
+         mu_sigma(s.param_distance, 3), mu_sigma(s.feature_distance, 3), std::to_string(s.unfinished)});
+  body += train::html_table({"population", "group", "task", "interface", "minutes", "satisfied (%)",
+                             "parameter distance", "feature distance", "unfinished"},
+                            rows);
+  if (!r.items.empty()) {
+    rows.clear();
+    for (const ItemStats& i : r.items)
+      rows.push_back({population(i.simulated), i.item_id, i.interface.empty() ? "-" : i.interface,
+                      num(i.value.mean), sd_text(i.value), std::to_string(i.value.n)});
+    body += "<h2>Questionnaire (Figure 8)</h2>\n" +
+            train::html_table({"population", "item", "interface", "mean", "sd", "n"}, rows);
+  }
+  body += "<h2>Figures</h2>\n";
+  for (const auto& [png, caption] : figures) body += train::html_figure(png, caption, png != "pairs.png");
+  body += "<h2>Files</h2>\n<ul>\n";
+  for (const char* file : {"summary.md", "summary.csv", "tasks.csv", "questionnaire.csv"})
+    body += fmt::format("<li><a href=\"{0}\">{0}</a></li>\n", file);
+  body += "</ul>\n";
+  return train::html_page(fmt::format("Study report: {}", r.study.name), body);
+}
 }  // namespace
 
 Stat stat(const std::vector<double>& values) {
@@ -390,48 +502,25 @@ Report write_report(const StudyDb& db, const std::string& dir, const ReportOptio
   write_file_atomically(base + "questionnaire.csv", questionnaire);
   write_file_atomically(base + "summary.md", markdown(c));
 
-  // times.png: one tile per (population, group, task), bars of mean minutes with one-sd error bars.
+  // times.png (Table 2), likert.png (Figure 8), distances.png: bars with one-sd error bars, n in the legend.
+  std::vector<std::pair<std::string, std::string>> figures;
   if (!r.tasks.empty()) {
-    double top = 0.0;
-    for (const TaskStats& s : r.tasks) top = std::max(top, s.minutes.mean + s.minutes.sd);
-    top = std::max(top * 1.1, 0.5);
-    const double step = nice_step(top, 6);
-    std::vector<Image> tiles;
-    std::vector<std::string> labels;
-    for (const TaskStats& s : r.tasks) {
-      tiles.push_back(bar_tile({{s.minutes, colour(s.interface)}}, top, step, 320, 220));
-      labels.push_back(fmt::format("{}{} #{} {} {}+-{}", s.simulated ? "sim " : "", s.group, s.task_index + 1,
-                                   short_name(s.interface), num(s.minutes.mean, 1), num(s.minutes.sd, 1)));
+    train::Figure f = task_bars(r, false, [](const TaskStats& s) { return s.minutes; });
+    f.title = "Table 2: time per task", f.y_label = "time (min), mean ± 1 sd";
+    add_paper_times(f);
+    train::write_figure(f, base + "times.png");
+    figures.emplace_back("times.png", "Minutes to finish each task, per group (Table 2).");
+    train::Figure d = task_bars(r, true, [](const TaskStats& s) { return s.param_distance; });
+    d.title = "replica distance to its target", d.y_label = "RMS of normalized parameter differences";
+    if (!d.categories.empty() && has_bars(d)) {
+      train::write_figure(d, base + "distances.png");
+      figures.emplace_back("distances.png",
+                           "How far each replica is from the model it replicates (Figure 12).");
     }
-    tiles.push_back(bar_tile({}, top, step, 320, 220));
-    labels.push_back(fmt::format("grid: {:g} min", step));
-    write_png(compose_sheet(tiles, labels, int(r.study.tasks.size()) + 1), base + "times.png");
   }
-  // likert.png (Figure 8): one tile per item, a bar per interface.
   if (!r.items.empty()) {
-    std::vector<Image> tiles;
-    std::vector<std::string> labels;
-    for (bool simulated : {false, true})
-      for (const LikertItem& item : r.study.questionnaire.items) {
-        std::vector<Bar> bars;
-        std::string label = fmt::format("{}{}", simulated ? "sim " : "", item.id);
-        for (const ItemStats& i : r.items)
-          if (i.simulated == simulated && i.item_id == item.id) {
-            const auto interface = parse_interface(i.interface);
-            bars.push_back({i.value, interface ? colour(*interface) : Rgb{120, 120, 120}});
-            label += fmt::format(" {}", num(i.value.mean, 1));
-          }
-        if (bars.empty()) continue;
-        tiles.push_back(bar_tile(bars, r.study.questionnaire.scale, 1.0, 320, 220));
-        labels.push_back(label);
-      }
-    std::vector<std::string> legend;
-    for (Interface i : r.study.interfaces) legend.push_back(short_name(i));
-    tiles.push_back(Image(320, 220, 3, 255));
-    for (size_t i = 0; i < r.study.interfaces.size(); ++i)
-      fill(tiles.back(), 20, 20 + 60 * int(i), 80, 60 + 60 * int(i), colour(r.study.interfaces[i]));
-    labels.push_back(fmt::format("bars: {} (1..{})", fmt::join(legend, ", "), r.study.questionnaire.scale));
-    write_png(compose_sheet(tiles, labels, 4), base + "likert.png");
+    train::write_figure(likert_figure(r), base + "likert.png");
+    figures.emplace_back("likert.png", "Questionnaire answers per item and interface (Figure 8).");
   }
   // pairs.png (Figure 12): designed model | replica, a few per group.
   if (options.features) {
@@ -458,9 +547,12 @@ Report write_report(const StudyDb& db, const std::string& dir, const ReportOptio
       tiles.push_back(std::move(tile));
       labels.push_back(fmt::format("{} {} rms {}", group, o.participant->id, num(o.param_distance, 3)));
     }
-    if (!tiles.empty())
+    if (!tiles.empty()) {
       write_png(compose_sheet(tiles, labels, std::min<int>(3, int(tiles.size()))), base + "pairs.png");
+      figures.emplace_back("pairs.png", "Designed model (left) and its replica (right), a few per group.");
+    }
   }
+  write_file_atomically(base + "report.html", html_report(c, figures));
   return r;
 }
 

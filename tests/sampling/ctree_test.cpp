@@ -170,9 +170,9 @@ TEST(CTreePlot, ThumbnailsArePastedAtSelectedLeaves) {
         count += im.at(x, y, 0) == 0 && im.at(x, y, 1) == 200 && im.at(x, y, 2) == 0;
     return count;
   };
-  const size_t box = 512 / 14 - 2;  // inside the frame
+  const size_t box = 512 / 13, inside = box - 6;  // the thumbnail side, and inside its frame
   EXPECT_EQ(green_pixels(plain), 0u);
-  EXPECT_GE(green_pixels(image), 8 * box * box);  // boxes may overlap a little
+  EXPECT_GE(green_pixels(image), 8 * inside * inside);  // boxes may overlap a little
   EXPECT_LE(green_pixels(image), 10 * box * box);
   EXPECT_THROW(plot_ctree(
                    tree, selected, [](size_t) { return Image(); }, 3, 512),

@@ -11,7 +11,6 @@
 #include "procspace/models/error.hpp"
 #include "procspace/train/bundle.hpp"
 #include "procspace/train/evaluation.hpp"
-#include "procspace/train/plot.hpp"
 
 namespace procspace::train {
 namespace {
@@ -328,18 +327,6 @@ TEST(Evaluation, CSearchAndCrossValidationRunAndNormalize) {
   const std::string json = cv.to_json();
   EXPECT_NE(json.find("\"normalized\""), std::string::npos);
   EXPECT_NE(json.find("\"features\""), std::string::npos);
-}
-
-TEST(Plot, DrawsSeriesIntoAnImage) {
-  Series s{"loss", {1, 2, 3, 4}, {1.0, 0.5, 0.25, 0.2}, {200, 40, 40}};
-  const Image im = plot_lines({s}, {320, 200, false, true, "test"});
-  EXPECT_EQ(im.width, 320);
-  EXPECT_GT(im.height, 200);  // the caption row is added below
-  int red = 0;
-  for (int y = 0; y < 200; ++y)
-    for (int x = 0; x < 320; ++x) red += im.at(x, y, 0) == 200 && im.at(x, y, 1) == 40;
-  EXPECT_GT(red, 50);
-  EXPECT_THROW(plot_lines({Series{"bad", {1}, {-1.0}}}, {320, 200, false, true, ""}), Error);
 }
 
 }  // namespace

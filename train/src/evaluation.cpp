@@ -103,11 +103,14 @@ std::string CrossValidationResult::to_json() const {
     raw[to_string(mode)] = {
         {"e_total", e.e_total}, {"param_mse", e.param_mse}, {"feature_mse", e.feature_mse}};
   for (const auto& [mode, v] : normalized) norm[to_string(mode)] = v;
+  nlohmann::json per_fold = nlohmann::json::object();
+  for (const auto& [mode, v] : fold_e_total) per_fold[to_string(mode)] = v;
   return nlohmann::json{{"folds", folds},
                         {"error", "eq. 6 on the held-out fold (standardized units), mean over folds"},
                         {"normalized_by", "params"},
                         {"raw", raw},
-                        {"normalized", norm}}
+                        {"normalized", norm},
+                        {"fold_e_total", per_fold}}
       .dump(2);
 }
 
@@ -126,6 +129,7 @@ CrossValidationResult cross_validate(const TrainingData& data, const TrainOption
   for (DenoiseMode mode :
        {DenoiseMode::kFeatures, DenoiseMode::kParams, DenoiseMode::kBoth, DenoiseMode::kNone}) {
     ReconstructionErrors sum;
+    std::vector<double> per_fold;
     for (int k = 0; k < folds; ++k) {
       std::vector<Eigen::Index> test_rows, train_rows;
       for (size_t i = 0; i < order.size(); ++i)
@@ -139,8 +143,10 @@ CrossValidationResult cross_validate(const TrainingData& data, const TrainOption
       sum.param_mse += e.param_mse / folds;
       sum.feature_mse += e.feature_mse / folds;
       sum.e_total += e.e_total / folds;
+      per_fold.push_back(e.e_total);
     }
     result.modes.emplace_back(mode, sum);
+    result.fold_e_total.emplace_back(mode, std::move(per_fold));
   }
   const double reference = result.modes[1].second.e_total;  // params denoising (Table 1 normalization)
   for (const auto& [mode, e] : result.modes)

@@ -1,6 +1,7 @@
 // The study report (Yumer et al. 2015, Table 2, Figures 8 and 12): per group and task the time (mean, sd),
 // replica distance to the original in features and parameters, satisfaction; questionnaire means and sd;
-// CSV tables, a Markdown summary and PNG charts. Simulated participants are reported apart, labelled so.
+// CSV tables, a Markdown summary, charts (PNG, SVG, CSV) and an HTML page. Simulated participants are
+// reported apart, labelled so.
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -61,8 +62,8 @@ struct ReportOptions {
 Report compute_report(const StudyDb& db, const ReportOptions& options = {});
 
 // Writes DIR/tasks.csv (one row per participant task), DIR/summary.csv (one row per TaskStats and metric),
-// DIR/questionnaire.csv, DIR/summary.md (Table 2 style), DIR/times.png, DIR/likert.png and, with features,
-// DIR/pairs.png. Every file atomically. Returns the report.
+// DIR/questionnaire.csv, DIR/summary.md (Table 2 style), the figures DIR/times, distances and likert (.png,
+// .svg, .csv), with features DIR/pairs.png, and DIR/report.html showing them all. Every file atomically.
 Report write_report(const StudyDb& db, const std::string& dir, const ReportOptions& options = {});
 
 // One CSV row per event (R / Python): participant, group, simulated, task, kind, interface, seq, time,

@@ -50,7 +50,9 @@ struct CrossValidationResult {
   std::vector<std::pair<DenoiseMode, ReconstructionErrors>> modes;
   // e_total of each mode divided by the params-denoising e_total (Table 1 normalization).
   std::vector<std::pair<DenoiseMode, double>> normalized;
-  std::string to_json() const;  // {"folds", "raw": {...}, "normalized": {"features", "params": 1.0, ...}}
+  std::vector<std::pair<DenoiseMode, std::vector<double>>> fold_e_total;  // per mode, each fold's e_total
+  // {"folds", "raw": {...}, "normalized": {"features", "params": 1.0, ...}, "fold_e_total": {mode: [...]}}
+  std::string to_json() const;
 };
 // k-fold cross-validation (seeded shuffle) of the four denoising modes, training with `options`; `progress`
 // reaches every fold's training.
