@@ -196,7 +196,7 @@ TEST(RunReport, FigureDataEqualsTheRunsJson) {
   EXPECT_NEAR(number(c[2][1]), 1.297, kTolerance);
 
   const auto cv = read_csv(run.path("cv.csv"));
-  const auto& ours = cv.at("ours (mean over folds, ±1 sd of the folds)");
+  const auto& ours = cv.at("ours, ±1 sd of folds");
   const auto& paper = cv.at("paper, Table 1");
   const std::vector<std::string> modes{"features", "params", "both", "none"};
   ASSERT_EQ(ours.size(), 4u);

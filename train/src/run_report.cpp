@@ -137,7 +137,7 @@ void cv_section(RunReport& r) {
   Section s{"cv", "Table 1: denoising modes, cross-validated", ""};
   const std::vector<double> paper = paper_table1(r.model);
   reading(file, [&](const json& j) {
-    Series ours{"ours (mean over folds, ±1 sd of the folds)", {}, {}, palette(0)};
+    Series ours{j.contains("fold_e_total") ? "ours, ±1 sd of folds" : "ours", {}, {}, palette(0)};
     std::vector<std::vector<std::string>> rows;
     for (size_t m = 0; m < kModes.size(); ++m) {
       const std::string& mode = kModes[m];
@@ -204,10 +204,9 @@ void eval_section(RunReport& r) {
     const json& q = j.at("latent_quality");
     Figure f;
     f.title = "preset reach: nearest latent-grid shape";
-    f.x_label = "preset";
-    f.y_label = "distance / median distance to uniform shapes";
+    f.y_label = "reach (median uniform distance = 1)";
     std::vector<std::vector<std::string>> summary;
-    Series uniform{"as many uniform random shapes", {}, {}, {150, 150, 150}};
+    Series uniform{"uniform random shapes", {}, {}, {150, 150, 150}};
     for (const auto& [name, colour] : {std::pair{"ours", palette(0)}, std::pair{"baseline", palette(1)}}) {
       if (!q.contains(name)) continue;
       Series s{fmt::format("{} latent grid", name), {}, {}, colour};
