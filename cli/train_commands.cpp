@@ -408,29 +408,20 @@ struct GridArgs {
   std::vector<int> axes{0, 1};
 };
 
-// One bundle's shapes at `latent` points, rendered and labelled, `columns` per row.
-Image render_latent_sheet(const Bundle& b, const RowMatrixF& latent, int columns, int size,
-                          const std::string& name, Renderer& renderer) {
+// One bundle's shapes at `latent` points, rendered, on a labelled sheet (train/latent_sheet.hpp).
+Image render_latent_sheet(const Bundle& b, const RowMatrixF& latent, int size, const std::string& name,
+                          const LatentSheetLabels& labels, Renderer& renderer) {
   const ProceduralModel& m = model(b.model);
   const RowMatrixF unit = decode_params(b, latent);
   std::vector<Image> tiles;
-  std::vector<std::string> labels;
   for (Eigen::Index i = 0; i < unit.rows(); ++i) {
     check_cancel("grid");
     fmt::print(stderr, "\rgrid: rendering {} {}/{}", name, i + 1, unit.rows());
     const std::vector<double> u(unit.row(i).data(), unit.row(i).data() + unit.cols());
     tiles.push_back(renderer.shaded(m.generate(m.spec().denormalize(u)), three_quarter_view(), size, size));
-    std::vector<std::string> z;
-    for (Eigen::Index k = 0; k < latent.cols(); ++k) z.push_back(fmt::format("{:.1f}", latent(i, k)));
-    // What fits under the tile at ~7 px per character: name and latent point, the point (ours is always the
-    // first sheet: top or left), or name and index.
-    const std::string point = fmt::format("{}", fmt::join(z, ","));
-    labels.push_back(size >= 176   ? fmt::format("{} {}", name, point)
-                     : size >= 112 ? point
-                                   : fmt::format("{} {}", name, i + 1));
   }
   fmt::print(stderr, "\n");
-  return compose_sheet(tiles, labels, columns);
+  return compose_latent_sheet(tiles, latent, labels);
 }
 
 // Figures 9-10: shapes along a latent line (--direction) or over a latent slice, ours beside the baseline.
@@ -445,15 +436,19 @@ void grid_and_write(const Bundle& ours, const Bundle* base, const GridArgs& a) {
   if (count > 24) throw Error(fmt::format("--count {} is above 24", count));
   for (const Bundle* b : {&ours, base}) {
     if (!b) continue;
-    const std::string name = b == &ours ? "ours" : "base";
+    const std::string name = b == &ours ? "ours" : "baseline";
     if (line) {
       const std::vector<float> d = parse_floats(a.direction, "--direction");
       const RowMatrixF latent = latent_line(*b, std::vector<double>(d.begin(), d.end()), count);
-      sheets.push_back(render_latent_sheet(*b, latent, count, a.size, name, *renderer));
+      const LatentSheetLabels labels{
+          fmt::format("{}: a line through the latent box along ({})", name, a.direction), -1, -1, count};
+      sheets.push_back(render_latent_sheet(*b, latent, a.size, name, labels, *renderer));
     } else {
       if (a.axes.size() != 2) throw Error("--axes takes two latent axes, e.g. 0,1");
       const RowMatrixF latent = latent_slice(*b, a.axes[0], a.axes[1], count);
-      sheets.push_back(render_latent_sheet(*b, latent, count, a.size, name, *renderer));
+      const LatentSheetLabels labels{fmt::format("{}: latent slice, other axes at the box centre", name),
+                                     a.axes[0], a.axes[1], count};
+      sheets.push_back(render_latent_sheet(*b, latent, a.size, name, labels, *renderer));
     }
   }
   // A line: ours above the baseline; a slice: side by side.

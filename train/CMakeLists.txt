@@ -8,7 +8,9 @@ procspace_add_library(train
   PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # Figures (src/plot.cpp) are drawn with PLplot's cairo drivers (memcairo for PNG, svgcairo for SVG).
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
-target_link_libraries(procspace_train PRIVATE PkgConfig::PLPLOT)
+# Sheet labels (src/latent_sheet.cpp): OpenCV's anti-aliased text (core and imgproc only).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+target_link_libraries(procspace_train PRIVATE PkgConfig::PLPLOT opencv_core opencv_imgproc)
 
 # The plugin compiles the torch-free sources it calls itself instead of linking procspace_train, so that
 # procspace_train can depend on it (a module may not be in a link cycle) and every program that links

@@ -64,14 +64,14 @@ Image compose_sheet(const std::vector<Image>& tiles, const std::vector<std::stri
     const int x = static_cast<int>(i % cols) * w, y = static_cast<int>(i / cols) * (h + label_h);
     to_mat(rgb).copyTo(sheet(cv::Rect(x, y, w, h)));
     if (i < labels.size()) {  // anti-aliased, as large as the strip allows, shrunk to fit the tile's width
-      double scale = label_h / 30.0;
+      double scale = label_h / 34.0;
       int baseline = 0;
       const cv::Size text = cv::getTextSize(labels[i], cv::FONT_HERSHEY_SIMPLEX, scale, 1, &baseline);
       if (text.width > w - 6) scale *= double(w - 6) / text.width;
       const cv::Size fitted = cv::getTextSize(labels[i], cv::FONT_HERSHEY_SIMPLEX, scale, 1, &baseline);
       cv::putText(sheet, labels[i],
                   cv::Point(x + (w - fitted.width) / 2, y + h + (label_h + fitted.height) / 2),
-                  cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+                  cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(40, 40, 40), scale > 0.9 ? 2 : 1, cv::LINE_AA);
     }
   }
   cv::cvtColor(sheet, sheet, cv::COLOR_BGR2RGB);

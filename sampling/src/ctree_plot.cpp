@@ -66,7 +66,7 @@ Layout layout(const CTree& tree) {
   for (size_t v = 0; v < nodes; ++v) l.radius[v] = 1.0 - height[v] / top;
   // Major subtrees: split the largest until a split would give more than kMaxSubtrees of at least 1/40 of
   // the leaves; smaller subtrees stay grey.
-  const size_t minor = std::max<size_t>(2, tree.n_leaves / 40);
+  const size_t minor = std::max<size_t>(5, tree.n_leaves / 40);
   std::vector<int> groups{tree.root};
   for (;;) {
     auto largest = std::max_element(groups.begin(), groups.end(), [&](int a, int b) {

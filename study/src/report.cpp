@@ -348,9 +348,10 @@ void add_paper_times(train::Figure& f) {
 // Figure 8: per questionnaire item a bar per interface (and population), mean and one-sd error bar.
 train::Figure likert_figure(const Report& r) {
   train::Figure f;
-  f.title = "Figure 8: questionnaire";
   f.x_label = "item";
-  f.y_label = fmt::format("answer (1 = strongly disagree, {} = strongly agree)", r.study.questionnaire.scale);
+  f.title = fmt::format("Figure 8: questionnaire, 1 = disagree .. {} = agree", r.study.questionnaire.scale);
+  f.y_label = "answer, mean ± 1 sd";
+  f.height = 640;
   f.y_from_zero = true;
   for (const LikertItem& item : r.study.questionnaire.items)
     for (const ItemStats& i : r.items)
@@ -380,7 +381,7 @@ train::Figure likert_figure(const Report& r) {
       s.y[k] = i.value.mean, s.error[k] = i.value.n > 1 ? i.value.sd : kNaN;
       lo = std::min(lo, i.value.n), hi = std::max(hi, i.value.n);
     }
-    s.label = fmt::format("{}{} ({})", simulated ? "simulated, " : "",
+    s.label = fmt::format("{}{} ({})", simulated && r.people > 0 ? "simulated, " : "",
                           interface.empty() ? "asked once" : interface, n_text(lo, hi));
     f.series.push_back(std::move(s));
   }
@@ -506,12 +507,12 @@ Report write_report(const StudyDb& db, const std::string& dir, const ReportOptio
   std::vector<std::pair<std::string, std::string>> figures;
   if (!r.tasks.empty()) {
     train::Figure f = task_bars(r, false, [](const TaskStats& s) { return s.minutes; });
-    f.title = "Table 2: time per task", f.y_label = "time (min), mean ± 1 sd";
+    f.title = "Table 2: time per task", f.y_label = "time (min), mean ± 1 sd", f.height = 640;
     add_paper_times(f);
     train::write_figure(f, base + "times.png");
     figures.emplace_back("times.png", "Minutes to finish each task, per group (Table 2).");
     train::Figure d = task_bars(r, true, [](const TaskStats& s) { return s.param_distance; });
-    d.title = "replica distance to its target", d.y_label = "RMS of normalized parameter differences";
+    d.title = "replica distance to its target", d.y_label = "parameter RMS (normalized)", d.height = 640;
     if (!d.categories.empty() && has_bars(d)) {
       train::write_figure(d, base + "distances.png");
       figures.emplace_back("distances.png",

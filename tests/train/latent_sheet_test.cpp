@@ -98,5 +98,27 @@ TEST(Plot, ConcatenatesImagesWithAGap) {
   EXPECT_THROW(concatenate_images({}, false), Error);
 }
 
+// A slice sheet shows z_v falling from top to bottom: the last row of points is drawn first.
+TEST(LatentSheet, SliceRowsRunFromHighToLowZv) {
+  const Bundle b = box_bundle();
+  const RowMatrixF latent = latent_slice(b, 0, 1, 3);
+  std::vector<Image> tiles;
+  for (int i = 0; i < 9; ++i) tiles.push_back(Image(40, 40, 1, uint8_t(20 * i)));
+  const Image sheet = compose_latent_sheet(tiles, latent, {"slice", 0, 1, 3});
+  // The tiles fill the bottom-right 120x120 of the sheet (the margins hold the labels).
+  const int x0 = sheet.width - 120, y0 = sheet.height - 120;
+  auto tile_at = [&](int col, int row) { return sheet.at(x0 + col * 40 + 20, y0 + row * 40 + 20, 0); };
+  EXPECT_EQ(tile_at(0, 0), 20 * 6);  // top left: lowest z_u, highest z_v
+  EXPECT_EQ(tile_at(2, 0), 20 * 8);
+  EXPECT_EQ(tile_at(0, 2), 0);  // bottom left: the first point
+  const Image line =
+      compose_latent_sheet({tiles.begin(), tiles.begin() + 3}, latent.topRows(3), {"line", -1, -1, 3});
+  EXPECT_EQ(line.width, 120);
+  EXPECT_GT(line.height, 40);
+  EXPECT_THROW(compose_latent_sheet({tiles.begin(), tiles.begin() + 2}, latent.topRows(3), {}), Error);
+  EXPECT_THROW(compose_latent_sheet({tiles.begin(), tiles.begin() + 3}, latent.topRows(3), {"", 0, 1, 3}),
+               Error);  // 3 points are no square slice
+}
+
 }  // namespace
 }  // namespace procspace::train

@@ -101,7 +101,7 @@ bool vertical_categories(const Figure& f) {
 double bottom_margin(const Figure& f) {
   if (!bars(f)) return 0.13;
   if (!vertical_categories(f)) return 0.17;
-  return std::min(0.5, 0.09 + 8.5 * double(longest_category(f)) / f.height);
+  return std::min(0.5, 0.1 + 8.5 * double(longest_category(f)) / f.height);
 }
 
 void set_colour(PLINT index, const Rgb& c) {
@@ -120,7 +120,7 @@ void draw(const Figure& f) {
   plfontld(1);
   pladv(0);
   // The plot on the left 72%, the legend in the margin on its right.
-  plvpor(0.10, 0.68, bottom_margin(f), 0.90);
+  plvpor(0.10, 0.66, bottom_margin(f), 0.90);
   plwind(xr.lo, xr.hi, yr.lo, yr.hi);
   plschr(0.0, 1.0);
   // Log axes get their own ticks and labels: PLplot labels only the decades.
@@ -238,9 +238,11 @@ void draw(const Figure& f) {
   plmtex("t", 1.6, 0.5, 0.5, escaped(f.title).c_str());
   plschr(0.0, 1.05);
   // The x label under the tick labels (vertical category names: at the foot of the figure).
-  const double page_bottom = bottom_margin(f) * f.height / 14.0;  // in character heights, ~14 px each
-  plmtex("b", vertical_categories(f) ? page_bottom - 1.2 : (bars(f) ? 4.2 : 3.0), 0.5, 0.5,
-         escaped(f.x_label).c_str());
+  PLFLT default_height = 0, height = 0, page_x0 = 0, page_x1 = 0, page_y0 = 0, page_y1 = 0;
+  plgchr(&default_height, &height);  // mm
+  plgspa(&page_x0, &page_x1, &page_y0, &page_y1);
+  const double foot = bottom_margin(f) * (page_y1 - page_y0) / std::max(1e-6, height) - 0.8;
+  plmtex("b", vertical_categories(f) ? foot : (bars(f) ? 4.2 : 3.0), 0.5, 0.5, escaped(f.x_label).c_str());
   plmtex("l", 4.6, 0.5, 0.5, escaped(f.y_label).c_str());
   if (opts.empty()) return;
   std::vector<const char*> text_ptrs, symbol_ptrs;
@@ -251,7 +253,7 @@ void draw(const Figure& f) {
   plschr(0.0, 0.95);
   pllegend(&legend_w, &legend_h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
            PL_POSITION_RIGHT | PL_POSITION_OUTSIDE, 0.025, 0.0, 0.06, kBackground, kGrid, 1, 0, 0,
-           PLINT(opts.size()), opts.data(), 0.8, 0.85, 1.9, 0.0, text_colours.data(), text_ptrs.data(),
+           PLINT(opts.size()), opts.data(), 0.8, 0.8, 1.9, 0.0, text_colours.data(), text_ptrs.data(),
            colours.data(), patterns.data(), box_scales.data(), widths.data(), colours.data(), styles.data(),
            widths.data(), colours.data(), symbol_scales.data(), symbol_numbers.data(), symbol_ptrs.data());
 }

@@ -228,7 +228,7 @@ void eval_section(RunReport& r) {
     }
     if (!f.series.empty()) {
       f.series.push_back(std::move(uniform));
-      f.width = 1100;
+      f.width = 1100, f.height = 620;
       r.figure(
           reach, f, "reach-presets.png",
           fmt::format("Per preset, the distance to the nearest shape of a {}^3 latent grid (lower: the space "
