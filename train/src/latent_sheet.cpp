@@ -102,7 +102,7 @@ Image compose_latent_sheet(const std::vector<Image>& tiles, const RowMatrixF& la
   const int cols = slice ? count : std::clamp(labels.columns, 1, n), rows = (n + cols - 1) / cols;
   const double scale = std::max(0.45, w / 190.0);  // text about a seventh of a tile high
   const int line = int(32 * scale), title_h = int(44 * scale);
-  const int left = slice ? int(70 * scale) : 0, top = title_h + (slice ? line : 0),
+  const int left = slice ? int(140 * scale) : 0, top = title_h + (slice ? line : 0),
             label_h = slice ? 0 : line;
   cv::Mat sheet(top + rows * (h + label_h), left + cols * w, CV_8UC3, cv::Scalar(255, 255, 255));
   centred_text(sheet, labels.title, sheet.cols / 2, title_h / 2, scale * 1.15, sheet.cols - 8);

@@ -203,8 +203,8 @@ void eval_section(RunReport& r) {
     }
     const json& q = j.at("latent_quality");
     Figure f;
-    f.title = "preset reach: nearest latent-grid shape";
-    f.y_label = "reach (median uniform distance = 1)";
+    f.y_label = "reach (lower: nearer)";
+    f.title = "preset reach, 1 = median distance to uniform shapes";
     std::vector<std::vector<std::string>> summary;
     Series uniform{"uniform random shapes", {}, {}, {150, 150, 150}};
     for (const auto& [name, colour] : {std::pair{"ours", palette(0)}, std::pair{"baseline", palette(1)}}) {
