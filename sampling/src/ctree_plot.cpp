@@ -17,7 +17,7 @@ constexpr size_t kMaxSubtrees = 8;
 
 // Colour-blind safe (Wong 2011), as OpenCV's BGR.
 const std::vector<cv::Scalar> kPalette{{0, 94, 213},  {178, 114, 0},  {115, 158, 0},  {167, 121, 204},
-                                       {0, 159, 230}, {233, 180, 86}, {66, 228, 240}, {60, 60, 60}};
+                                       {0, 159, 230}, {233, 180, 86}, {66, 228, 240}, {40, 50, 160}};
 
 struct Layout {
   std::vector<int> order;          // preorder from the root
