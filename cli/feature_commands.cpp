@@ -2,17 +2,16 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <sstream>
 #include <thread>
 
 #include "commands.hpp"
 #include "procspace/features/feature_extractor.hpp"
 #include "procspace/features/light_field.hpp"
+#include "procspace/features/params_csv.hpp"
 #include "procspace/features/renderer.hpp"
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
@@ -21,72 +20,6 @@
 
 namespace procspace::cli {
 namespace {
-
-std::string trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r"), b = s.find_last_not_of(" \t\r");
-  return a == std::string::npos ? "" : s.substr(a, b - a + 1);
-}
-
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream in(line);
-  std::string cell;
-  while (std::getline(in, cell, ',')) cells.push_back(trim(cell));
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
-
-// IN.csv: a header of parameter names, then one shape per row of raw values; missing columns take defaults.
-std::vector<Params> read_params_csv(const ProceduralModel& m, const std::string& path) {
-  std::stringstream in(read_file(path));
-  std::string line;
-  size_t line_number = 0;
-  auto next_line = [&]() {
-    while (std::getline(in, line)) {
-      ++line_number;
-      if (!trim(line).empty()) return true;
-    }
-    return false;
-  };
-  if (!next_line())
-    throw FormatError(fmt::format("'{}' is empty: expected a header of parameter names", path));
-  const std::vector<std::string> header = split_csv_line(line);
-  std::vector<size_t> columns;
-  for (const std::string& name : header) {
-    if (name.empty()) throw FormatError(fmt::format("'{}' header has an empty column name", path));
-    const auto index = m.spec().find(name);
-    if (!index) throw ParamError(fmt::format("'{}' header: unknown {} parameter '{}'", path, m.name(), name));
-    if (std::find(columns.begin(), columns.end(), *index) != columns.end())
-      throw FormatError(fmt::format("'{}' header: parameter '{}' appears twice", path, name));
-    columns.push_back(*index);
-  }
-  std::vector<Params> rows;
-  while (next_line()) {
-    const size_t row = rows.size() + 1;
-    const std::vector<std::string> cells = split_csv_line(line);
-    if (cells.size() != header.size())
-      throw FormatError(fmt::format("'{}' row {} (line {}) has {} values, the header has {}", path, row,
-                                    line_number, cells.size(), header.size()));
-    Params raw = m.spec().defaults();
-    for (size_t c = 0; c < cells.size(); ++c) {
-      double value = 0.0;
-      const char* end = cells[c].data() + cells[c].size();
-      const auto [ptr, ec] = std::from_chars(cells[c].data(), end, value);
-      if (ec != std::errc() || ptr != end || cells[c].empty())
-        throw FormatError(fmt::format("'{}' row {} (line {}): '{}' is not a number for '{}'", path, row,
-                                      line_number, cells[c], header[c]));
-      raw[columns[c]] = value;
-    }
-    try {
-      m.spec().validate(raw);
-    } catch (const ParamError& e) {
-      throw ParamError(fmt::format("'{}' row {} (line {}): {}", path, row, line_number, e.what()));
-    }
-    rows.push_back(std::move(raw));
-  }
-  if (rows.empty()) throw FormatError(fmt::format("'{}' has a header but no shapes", path));
-  return rows;
-}
 
 TreeFeatures parse_tree_features(const std::string& s) {
   if (s == "front") return TreeFeatures::kFrontRender;

@@ -1,5 +1,7 @@
 // Writes the seed corpus of every fuzz target under OUT/<target>/ (scripts/fuzz --seeds copies it into
 // tests/fuzz/corpus/): small valid files made with the project's own writers.
+#include <fmt/format.h>
+
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -141,6 +143,19 @@ int main(int argc, char** argv) {
 
   seed("fuzz_kde_csv", "rows.csv", "0.1,0.2,0.3\n0.4,0.5,0.6\n# comment\n\n1,0,0.5\n");
   seed("fuzz_kde_csv", "one.csv", "0.25,0.75,1e-3\n");
+  for (const std::string& name : model_names()) {
+    const ProceduralModel& m = model(name);
+    std::string csv;
+    for (const Param& p : m.spec().params()) csv += (csv.empty() ? "" : ",") + p.name;
+    for (const Preset& p : m.presets()) {
+      csv += '\n';
+      const Params raw = m.preset(p.name);
+      for (size_t i = 0; i < raw.size(); ++i) csv += fmt::format("{}{}", i ? "," : "", raw[i]);
+    }
+    seed("fuzz_feature_csv", name + ".csv", csv + '\n');
+  }
+  seed("fuzz_feature_csv", "two_columns.csv",
+       "body.height , body.radius_bottom\r\n\n0.8,0.3\r\n1e-1, 0.25\n");
   seed("fuzz_quartets", "labels.txt", "# ab|cd weight\na b c d 0.5\na c b e\nx y z w 1e-3\n");
   seed("fuzz_quartets", "numbers.txt", "0 1 2 3\n0 2 1 4 0.25\n");
   seed("fuzz_newick", "dataset.nwk", "((0,1),2,(3,4));");
