@@ -95,6 +95,7 @@ TEST_F(LoadersCli, DatasetManifestsThatLieAreRefusedBeforeTraining) {
       {"format", [](json& m) { m["format"] = "procspace-bundle"; }},
       {"feature_layout", [](json& m) { m["feature_layout"] = json::array(); }},
       {"version", [](json& m) { m["version"] = 4294967297ull; }},
+      {"rows", [](json& m) { m["rows"] = 12.5; }},
   };
   for (const auto& [says, lie] : lies) {
     json m = manifest;
@@ -107,9 +108,11 @@ TEST_F(LoadersCli, DatasetManifestsThatLieAreRefusedBeforeTraining) {
   std::ofstream(dir_ / "ds_twice/manifest.json", std::ios::trunc)
       << "{\"model\": \"trees\"," << manifest.dump().substr(1);
   for (const std::string name :
-       {"model", "spec", "spec_hash", "format", "feature_layout", "version", "twice"}) {
+       {"model", "spec", "spec_hash", "format", "feature_layout", "version", "rows", "twice"}) {
     const std::string ds = "DIR/ds_" + name;
-    const std::string says = name == "twice" ? "model" : name == "spec" ? "" : name;
+    const std::string says = name == "twice"  ? "'model' is given twice"
+                             : name == "spec" ? "another model"
+                                              : name;
     expect_refused("train " + ds + " --out DIR/bundle --epochs 1 --threads 1", {"ds_" + name, says});
     expect_refused("cv " + ds + " --json DIR/cv.json --folds 2 --epochs 1 --threads 1", {"ds_" + name, says});
   }

@@ -155,7 +155,7 @@ int main(int argc, char** argv) {
     seed("fuzz_feature_csv", name + ".csv", csv + '\n');
   }
   seed("fuzz_feature_csv", "two_columns.csv",
-       "body.height , body.radius_bottom\r\n\n0.8,0.3\r\n1e-1, 0.25\n");
+       "body.height , body.radius_bottom\r\n\n0.8,0.3\r\n1e-0, 1e-1\n");
   seed("fuzz_quartets", "labels.txt", "# ab|cd weight\na b c d 0.5\na c b e\nx y z w 1e-3\n");
   seed("fuzz_quartets", "numbers.txt", "0 1 2 3\n0 2 1 4 0.25\n");
   seed("fuzz_newick", "dataset.nwk", "((0,1),2,(3,4));");
