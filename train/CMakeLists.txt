@@ -18,7 +18,13 @@ target_include_directories(procspace_torch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(procspace_torch PRIVATE ${TORCH_LIBRARIES} procspace::features fmt::fmt
                       nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 set_target_properties(procspace_torch PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-add_dependencies(procspace_train procspace_torch)
+# The sanitizer build (PROCSPACE_FUZZ, clang 14) has no plugin: clang 14 cannot compile LibTorch 1.13's headers
+# in C++20, and scripts/sanitize leaves out the tests that train.
+if(PROCSPACE_FUZZ)
+  set_target_properties(procspace_torch PROPERTIES EXCLUDE_FROM_ALL ON)
+else()
+  add_dependencies(procspace_train procspace_torch)
+endif()
 target_compile_definitions(procspace_train PRIVATE
   PROCSPACE_TORCH_PLUGIN_BUILD_PATH="$<TARGET_FILE:procspace_torch>")
 

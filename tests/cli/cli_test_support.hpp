@@ -14,6 +14,7 @@
 #include <sstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace procspace::test {
 
@@ -121,6 +122,19 @@ class CliTest : public ::testing::Test {
     return path(name);
   }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  // `args` (DIR/ is the scratch folder) exits 2 with one line on stderr holding each of `says`, and leaves
+  // the scratch folder, inputs included, as it was.
+  void expect_refused(const std::string& args_with_dir, const std::vector<std::string>& says) const {
+    std::string args = args_with_dir;
+    for (size_t at; (at = args.find("DIR/")) != std::string::npos;) args.replace(at, 4, path("") + "/");
+    const auto before = snapshot(dir_);
+    const SplitResult r = run_procspace_split(args);
+    EXPECT_EQ(r.code, 2) << args_with_dir << "\n" << r.err << r.out;
+    EXPECT_TRUE(is_one_line(r.err)) << args_with_dir << ": stderr is not one line:\n" << r.err;
+    for (const std::string& s : says)
+      EXPECT_NE(r.err.find(s), std::string::npos) << args_with_dir << ": " << r.err;
+    EXPECT_EQ(snapshot(dir_), before) << args_with_dir << " changed the scratch folder";
+  }
   fs::path dir_;
 };
 

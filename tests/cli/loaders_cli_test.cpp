@@ -20,20 +20,6 @@ using nlohmann::json;
 
 class LoadersCli : public CliTest {
  protected:
-  // `args` (DIR/ is the scratch folder) exits 2 with one line holding each of `says`, and leaves the
-  // scratch folder as it was.
-  void expect_refused(const std::string& args_with_dir, const std::vector<std::string>& says) {
-    std::string args = args_with_dir;
-    for (size_t at; (at = args.find("DIR/")) != std::string::npos;) args.replace(at, 4, path("") + "/");
-    const auto before = snapshot(dir_);
-    const SplitResult r = run_procspace_split(args);
-    EXPECT_EQ(r.code, 2) << args_with_dir << "\n" << r.err << r.out;
-    EXPECT_TRUE(is_one_line(r.err)) << args_with_dir << ": stderr is not one line:\n" << r.err;
-    for (const std::string& s : says)
-      EXPECT_NE(r.err.find(s), std::string::npos) << args_with_dir << ": " << r.err;
-    EXPECT_EQ(snapshot(dir_), before) << args_with_dir << " changed the scratch folder";
-  }
-
   // A copy of a shipped bundle as DIR/name, its manifest edited by `edit`.
   void bundle(const std::string& name, const std::string& model, const std::function<void(json&)>& edit) {
     fs::copy(fs::path(PROCSPACE_SOURCE_DIR) / "data/bundles" / model, dir_ / name,
