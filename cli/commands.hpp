@@ -4,8 +4,10 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "procspace/models/output_check.hpp"
+#include "procspace/sampling/pool.hpp"
 
 namespace procspace::cli {
 
@@ -18,7 +20,9 @@ CLI::App* add_command(CLI::App& app, const std::string& name, const std::string&
 void add_model_commands(CLI::App& app);     // models, params, generate, sheet
 void add_feature_commands(CLI::App& app);   // features, silhouettes
 void add_sampling_commands(CLI::App& app);  // qmc, sample, ctree-plot
-void add_train_commands(CLI::App& app);     // train, encode, decode, cv, eval, grid, pipeline
+void add_train_commands(CLI::App& app);     // train, encode, decode, cv
+void add_eval_commands(CLI::App& app);      // eval, grid
+void add_pipeline_command(CLI::App& app);   // pipeline
 void add_study_commands(CLI::App& app);     // study validate, default, simulate, report, export
 void add_kde_commands(CLI::App& app);       // kde logpdf, kde sample, map
 void add_report_command(CLI::App& app);     // report
@@ -34,8 +38,19 @@ CLI::Validator finite(double lo, double hi, bool lo_open = false);
 CLI::Validator word_or_finite(const std::string& word, double lo, double hi);
 // Comma-separated finite numbers in [lo, hi], between min_count and max_count of them.
 CLI::Validator finite_list(double lo, double hi, size_t min_count, size_t max_count);
-// Comma-separated whole numbers in [lo, hi], between min_count and max_count of them.
-CLI::Validator whole_list(int64_t lo, int64_t hi, size_t min_count, size_t max_count);
+// The numbers of a list finite_list accepted, as float.
+std::vector<float> finite_values(const std::string& list);
+// --densities: eq. 7 grid points per latent axis, comma-separated (CLI11's delimiter), 1 to 16 of them.
+CLI::Option* add_densities_option(CLI::App* sub, std::vector<int>& densities, const std::string& description);
+
+// Creates the folder an option names (and its parents); throws IoError "OPTION 'PATH': cannot create ...".
+void create_output_folder(const std::string& option, const std::string& path);
+
+// "probability" (eq. 1 draws) or "energy" (eq. 4 thinning), as the --rule options accept.
+SubsampleRule subsample_rule(const std::string& name);
+// sample_dataset with `procspace sample`'s progress on stderr and Ctrl-C (inside a CancelScope) checked:
+// throws CancelledError "sampling cancelled (Ctrl-C); no dataset written".
+SampleResult sample_with_progress(const ProceduralModel& model, const SampleOptions& options);
 
 // The .mtl file write_obj writes beside an .obj output, as an output of its own (no path for others).
 inline OutputPath material_output(const std::string& option, const std::string& out) {

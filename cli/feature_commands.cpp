@@ -18,6 +18,7 @@
 #include "procspace/models/error.hpp"
 #include "procspace/models/npy.hpp"
 #include "procspace/models/params_io.hpp"
+#include "progress.hpp"
 
 namespace procspace::cli {
 namespace {
@@ -120,14 +121,15 @@ void run_features(const FeatureArgs& a) {
                  {"--textons", textons_exist ? "" : a.textons, OutputKind::kFile, {".json"}}});
   const std::vector<Params> rows = read_params_csv(m, a.params_csv);
   const auto start = std::chrono::steady_clock::now();
-  auto last = start - std::chrono::seconds(1);
+  Progress line;
   auto report = [&](size_t done, size_t total) {
-    const auto now = std::chrono::steady_clock::now();
-    if (done != total && now - last < std::chrono::milliseconds(500)) return;
-    last = now;
-    const double seconds = std::chrono::duration<double>(now - start).count();
-    fmt::print(stderr, "\rfeatures {}: {}/{} shapes, {:.1f} shapes/s{}", a.model, done, total,
-               seconds > 0.0 ? done / seconds : 0.0, done == total ? "\n" : "");
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const std::string text = fmt::format("features {}: {}/{} shapes, {:.1f} shapes/s", a.model, done, total,
+                                         seconds > 0.0 ? done / seconds : 0.0);
+    if (done == total)
+      line.finish(text);
+    else
+      line.update(text);
   };
   std::vector<std::vector<float>> features;
   try {
@@ -161,11 +163,11 @@ void run_silhouettes(const SilhouetteArgs& a) {
   std::vector<std::pair<std::string, Image>> images;
   const std::vector<Image> views = light_field_silhouettes(*renderer, mesh, a.views, a.size);
   for (size_t v = 0; v < views.size(); ++v) images.emplace_back(fmt::format("view_{:02}.png", v), views[v]);
-  if (m.name() == "trees") {
+  if (m.frontal()) {
     images.emplace_back("front_silhouette.png", renderer->silhouette(mesh, front_view(), a.size));
     images.emplace_back("front_render.png", front_render(*renderer, mesh, a.size));
   }
-  std::filesystem::create_directories(a.out);
+  create_output_folder("--out", a.out);
   for (const auto& [name, image] : images) write_png(image, (std::filesystem::path(a.out) / name).string());
   fmt::print(stderr, "wrote {} images to {}\n", images.size(), a.out);
 }

@@ -7,7 +7,6 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <sstream>
 
 #include "commands.hpp"
 #include "procspace/features/feature_extractor.hpp"
@@ -22,6 +21,7 @@
 #include "procspace/sampling/kde/map_session.hpp"
 #include "procspace/sampling/kde/map_zoom.hpp"
 #include "procspace/train/plot.hpp"
+#include "progress.hpp"
 
 namespace procspace::cli {
 namespace {
@@ -70,11 +70,9 @@ KdeOptions density_options(const DensityArgs& a) {
 }
 
 // "3=0.5,7=1" -> constraints on normalized parameters 3 and 7 (0-based).
-kde::Constraints parse_fix(const std::string& text, size_t dim) {
+kde::Constraints parse_fix(const std::vector<std::string>& items, size_t dim) {
   kde::Constraints out;
-  std::istringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
+  for (const std::string& item : items) {
     const auto eq = item.find('=');
     size_t used = 0;
     kde::Constraint c;
@@ -124,7 +122,8 @@ void add_logpdf(CLI::App& kde_app) {
 
 void add_kde_sample(CLI::App& kde_app) {
   struct Args {
-    std::string landmarks, near, fix, out;
+    std::string landmarks, near, out;
+    std::vector<std::string> fix;  // INDEX=VALUE items
     long n = 0;
     uint64_t seed = 1;
     double sigma0 = 0.0, local_alpha = 1.0;
@@ -174,7 +173,8 @@ void add_kde_sample(CLI::App& kde_app) {
   sub->add_option("--local-alpha", a->local_alpha, "with --near and no --sigma0: alpha of Sigma0")
       ->capture_default_str()
       ->check(finite(0.0, 1e6, true));
-  sub->add_option("--fix", a->fix, "constraints INDEX=VALUE,... (0-based, normalized, 2009 §6.2)");
+  sub->add_option("--fix", a->fix, "constraints INDEX=VALUE,... (0-based, normalized, 2009 §6.2)")
+      ->delimiter(',');
   sub->add_option("--out", a->out, "output CSV, one sample per row")->required();
   add_density_options(sub, a->density);
 }
@@ -271,16 +271,17 @@ Image draw_map(const kde::MapSession& session, const kde::MapRefresh& refresh, c
   for (const kde::MapLandmark& l : session.map().landmarks())
     draw_dot(image, session.to_screen(l.position), l.transient ? 170 : 90);
   auto renderer = make_offscreen_renderer();
+  Progress line;
   for (size_t i = 0; i < refresh.icons.size(); ++i) {
     const kde::MapIcon& icon = refresh.icons[i];
-    fmt::print(stderr, "\rmap: rendering icon {}/{}", i + 1, refresh.icons.size());
+    line.update(fmt::format("map: rendering icon {}/{}", i + 1, refresh.icons.size()));
     const std::vector<double> unit(icon.params.data(), icon.params.data() + icon.params.size());
     const Image thumb =
         renderer->shaded(m.generate(m.spec().denormalize(unit)), three_quarter_view(), icon_px, icon_px);
     blit_icon(image, thumb, static_cast<int>(std::lround(icon.screen.x())),
               static_cast<int>(std::lround(icon.screen.y())), icon.transient ? 150 : 40);
   }
-  fmt::print(stderr, "\n");
+  line.finish();
   return image;
 }
 

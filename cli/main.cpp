@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <exception>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -9,13 +10,6 @@
 #include "procspace/models/error.hpp"
 
 namespace procspace::cli {
-
-CLI::App* add_command(CLI::App& app, const std::string& name, const std::string& description, Action action) {
-  CLI::App* sub = app.add_subcommand(name, description);
-  sub->callback(std::move(action));
-  return sub;
-}
-
 namespace {
 
 // Every error is one line on stderr (docs/RELIABILITY.md): CLI11's own messages included.
@@ -37,6 +31,8 @@ int main(int argc, char** argv) {
   procspace::cli::add_feature_commands(app);
   procspace::cli::add_sampling_commands(app);
   procspace::cli::add_train_commands(app);
+  procspace::cli::add_eval_commands(app);
+  procspace::cli::add_pipeline_command(app);
   procspace::cli::add_study_commands(app);
   procspace::cli::add_kde_commands(app);
   procspace::cli::add_report_command(app);
@@ -53,6 +49,9 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "procspace: {} (see --help)\n", what);
     return 2;
   } catch (const procspace::Error& e) {
+    fmt::print(stderr, "procspace: {}\n", procspace::cli::one_line(e.what()));
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {  // the file system refused: no bug of ours
     fmt::print(stderr, "procspace: {}\n", procspace::cli::one_line(e.what()));
     return 2;
   } catch (const std::exception& e) {

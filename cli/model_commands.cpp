@@ -13,6 +13,7 @@
 #include "procspace/models/mesh_io.hpp"
 #include "procspace/models/params_io.hpp"
 #include "procspace/models/procedural_model.hpp"
+#include "progress.hpp"
 
 namespace procspace::cli {
 namespace {
@@ -144,12 +145,13 @@ void sheet(const SheetArgs& a) {
   auto renderer = make_offscreen_renderer();
   std::vector<Image> tiles;
   std::vector<std::string> labels;
+  Progress line;
   for (size_t i = 0; i < shapes.size(); ++i) {
-    fmt::print(stderr, "\rsheet: rendering {}/{}", i + 1, shapes.size());
+    line.update(fmt::format("sheet: rendering {}/{}", i + 1, shapes.size()));
     tiles.push_back(renderer->shaded(m.generate(shapes[i].second), three_quarter_view(), a.size, a.size));
     labels.push_back(shapes[i].first);
   }
-  fmt::print(stderr, "\n");
+  line.finish();
   const int columns =
       a.columns > 0 ? a.columns : static_cast<int>(std::ceil(std::sqrt(double(tiles.size()) * 1.5)));
   write_png(compose_sheet(tiles, labels, columns), a.out);

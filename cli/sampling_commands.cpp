@@ -2,8 +2,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <atomic>
-#include <csignal>
 #include <map>
 #include <memory>
 
@@ -20,15 +18,10 @@
 #include "procspace/sampling/pool.hpp"
 #include "procspace/sampling/qmc.hpp"
 #include "procspace/sampling/sampler.hpp"
+#include "progress.hpp"
 
 namespace procspace::cli {
 namespace {
-
-std::atomic<bool> g_cancel{false};
-
-extern "C" void on_sigint(int) {
-  g_cancel.store(true);
-}
 
 void add_qmc(CLI::App& app) {
   struct Args {
@@ -82,32 +75,12 @@ void add_sample(CLI::App& app) {
         options.sampler.seed = args->seed;
         options.sampler.w = args->w;
         options.sampler.max_iterations = args->max_iter;
-        options.sampler.rule =
-            args->rule == "probability" ? SubsampleRule::kProbability : SubsampleRule::kEnergyThinning;
+        options.sampler.rule = subsample_rule(args->rule);
         options.sampler.probability_power = args->probability_power;
         options.pool = pool_source(model, args->prior, args->landmarks, args->kde_fraction);
         options.threads = args->threads;
-        g_cancel.store(false);
-        const auto previous = std::signal(SIGINT, on_sigint);
-        const ProgressFn progress = [](const SamplerProgress& p) {
-          const std::string tree =
-              p.quartets > 0 ? fmt::format(", C-tree of {} with {} quartets", p.ctree_size, p.quartets)
-                             : fmt::format(", {} shapes thinned", p.ctree_size);
-          fmt::print(stderr, "iteration {}: pool {}{}, E = {:.6g}, {:.1f} s elapsed, ETA <= {:.0f} s\n",
-                     p.iteration, p.pool_size, tree, p.energy, p.elapsed_seconds, p.eta_seconds);
-          if (!p.message.empty()) fmt::print(stderr, "{}\n", p.message);
-        };
-        const BatchProgressFn batch = [](size_t done, size_t total) {
-          fmt::print(stderr, "\r  features {}/{}{}", done, total, done == total ? "\n" : "");
-        };
-        SampleResult sampled;
-        try {
-          sampled = sample_dataset(model, options, progress, batch, &g_cancel);
-        } catch (const CancelledError&) {
-          std::signal(SIGINT, previous);
-          throw CancelledError("sampling cancelled (Ctrl-C); no dataset written");
-        }
-        std::signal(SIGINT, previous);
+        const CancelScope cancel;
+        const SampleResult sampled = sample_with_progress(model, options);
         const Dataset& dataset = sampled.dataset;
         save_dataset(dataset, args->out);
         fmt::print(
@@ -174,7 +147,7 @@ void add_ctree_plot(CLI::App& app) {
         const DrawFn draw = make_pool_draw(
             model, pool_source(model, dataset.prior, dataset.kde_landmarks, dataset.kde_fraction));
         std::unique_ptr<Renderer> renderer = args->thumbnails > 0 ? make_offscreen_renderer() : nullptr;
-        const View view = dataset.model == "trees" ? front_view() : three_quarter_view();
+        const View view = model.frontal() ? front_view() : three_quarter_view();
         const LeafThumbnailFn thumbnail = [&](size_t leaf) {
           const uint64_t seed = sample_seed(dataset.seed, std::stoull(tree.labels[leaf]));
           const Mesh mesh = model.generate(model.spec().denormalize(draw(seed)));
@@ -192,6 +165,34 @@ void add_ctree_plot(CLI::App& app) {
 }
 
 }  // namespace
+
+SubsampleRule subsample_rule(const std::string& name) {
+  return name == "energy" ? SubsampleRule::kEnergyThinning : SubsampleRule::kProbability;
+}
+
+SampleResult sample_with_progress(const ProceduralModel& model, const SampleOptions& options) {
+  const ProgressFn progress = [](const SamplerProgress& p) {
+    const std::string tree = p.quartets > 0
+                                 ? fmt::format(", C-tree of {} with {} quartets", p.ctree_size, p.quartets)
+                                 : fmt::format(", {} shapes thinned", p.ctree_size);
+    fmt::print(stderr, "iteration {}: pool {}{}, E = {:.6g}, {:.1f} s elapsed, ETA <= {:.0f} s\n",
+               p.iteration, p.pool_size, tree, p.energy, p.elapsed_seconds, p.eta_seconds);
+    if (!p.message.empty()) fmt::print(stderr, "{}\n", p.message);
+  };
+  Progress line;
+  const BatchProgressFn batch = [&](size_t done, size_t total) {
+    const std::string text = fmt::format("  features {}/{}", done, total);
+    if (done == total)
+      line.finish(text);
+    else
+      line.update(text);
+  };
+  try {
+    return sample_dataset(model, options, progress, batch, &cancel_flag());
+  } catch (const CancelledError&) {
+    throw CancelledError("sampling cancelled (Ctrl-C); no dataset written");
+  }
+}
 
 void add_sampling_commands(CLI::App& app) {
   add_qmc(app);

@@ -12,6 +12,7 @@
 #include "procspace/study/study.hpp"
 #include "procspace/study/study_db.hpp"
 #include "procspace/train/bundle.hpp"
+#include "progress.hpp"
 
 namespace procspace::cli {
 namespace {
@@ -73,6 +74,7 @@ void add_simulate(CLI::App& study) {
         if (!a->study_file.empty()) from_file = study::read_study(a->study_file);
         const bool db_existed = std::filesystem::exists(a->out);
         study::SimulationSummary r;
+        Progress line;
         try {
           study::StudyDb db(a->out);
           const study::Study s = from_file        ? *from_file
@@ -80,15 +82,15 @@ void add_simulate(CLI::App& study) {
                                                   : study::default_study(study::bundle_model(bundle));
           study::SimulationOptions options;
           options.seed = a->seed;
-          options.progress = [](size_t i, size_t n) {
-            fmt::print(stderr, "\rsimulate: participant {}/{}", i, n);
+          options.progress = [&line](size_t i, size_t n) {
+            line.update(fmt::format("simulate: participant {}/{}", i, n));
           };
           r = study::simulate_study(db, s, bundle, a->participants, options);
         } catch (...) {
           if (!db_existed) remove_database(a->out);
           throw;
         }
-        fmt::print(stderr, "\n");
+        line.finish();
         fmt::print(
             "{}: {} simulated participants added, {} resumed; {} events written ({} were already there)\n",
             a->out, r.participants_added, r.participants_resumed, r.events_written, r.events_already_there);
@@ -114,9 +116,10 @@ void add_report(CLI::App& study) {
         const study::StudyDb db(*db_path, study::DbAccess::kReadOnly);
         study::ReportOptions options;
         options.features = !*no_features;
-        options.progress = [](const std::string& what) { fmt::print(stderr, "\rreport: {}   ", what); };
+        Progress line;
+        options.progress = [&line](const std::string& what) { line.update(fmt::format("report: {}", what)); };
         const study::Report r = study::write_report(db, *out, options);
-        fmt::print(stderr, "\n");
+        line.finish();
         fmt::print("{}: {} participants, {} simulated -> {}/summary.md\n", *db_path, r.people, r.simulated,
                    *out);
       });

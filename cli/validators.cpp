@@ -4,9 +4,11 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <optional>
 
 #include "commands.hpp"
+#include "procspace/models/error.hpp"
 
 namespace procspace::cli {
 namespace {
@@ -102,9 +104,25 @@ CLI::Validator finite_list(double lo, double hi, size_t min_count, size_t max_co
                  max_count, fmt::format("NUMBERS in [{:g}, {:g}], comma-separated", lo, hi));
 }
 
-CLI::Validator whole_list(int64_t lo, int64_t hi, size_t min_count, size_t max_count) {
-  return list_of([=](const std::string& item) { return whole_error(item, lo, hi); }, min_count, max_count,
-                 fmt::format("INTS in [{}, {}], comma-separated", lo, hi));
+std::vector<float> finite_values(const std::string& list) {
+  std::vector<float> values;
+  for (const std::string& item : split_commas(list)) values.push_back(std::strtof(item.c_str(), nullptr));
+  return values;
+}
+
+CLI::Option* add_densities_option(CLI::App* sub, std::vector<int>& densities,
+                                  const std::string& description) {
+  return sub->add_option("--densities", densities, description)
+      ->delimiter(',')
+      ->expected(1, 16)
+      ->check(whole(2, kMaxDensity));
+}
+
+void create_output_folder(const std::string& option, const std::string& path) {
+  std::error_code error;
+  std::filesystem::create_directories(path, error);
+  if (error)
+    throw IoError(fmt::format("{} '{}': cannot create the folder ({})", option, path, error.message()));
 }
 
 }  // namespace procspace::cli

@@ -12,7 +12,7 @@ target_compile_definitions(procspace_test_common PUBLIC
 foreach(folder models storage features sampling train study explorer cli)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
   list(FILTER sources EXCLUDE REGEX "/features/qt_coexistence_test\\.cpp$")  # built alone below, with Qt6
-  if(sources AND (TARGET procspace_${folder} OR folder STREQUAL "cli"))
+  if(sources AND TARGET procspace_${folder})
     add_executable(procspace_${folder}_tests ${sources})
     target_link_libraries(procspace_${folder}_tests PRIVATE procspace_test_common GTest::gtest_main
                           $<TARGET_NAME_IF_EXISTS:procspace::${folder}> fmt::fmt nlohmann_json::nlohmann_json)
@@ -34,6 +34,15 @@ endif()
 # The explorer's screenshot test runs the real procspace-explorer binary.
 if(TARGET procspace_explorer_tests AND TARGET procspace-explorer)
   add_dependencies(procspace_explorer_tests procspace-explorer)
+endif()
+
+# A plugin with a wrong ABI version, for the loader's stale-plugin test (train/torch_plugin_test.cpp).
+if(TARGET procspace_train_tests)
+  add_library(procspace_torch_stale MODULE ${CMAKE_CURRENT_SOURCE_DIR}/train/stale_torch_plugin.cpp)
+  target_include_directories(procspace_torch_stale PRIVATE ${PROJECT_SOURCE_DIR}/train/src)
+  target_link_libraries(procspace_torch_stale PRIVATE procspace_train_core)
+  set_target_properties(procspace_torch_stale PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests/train)
+  add_dependencies(procspace_train_tests procspace_torch_stale)
 endif()
 
 # The CLI tests run the real procspace binary.

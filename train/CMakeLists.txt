@@ -3,8 +3,15 @@
 # the executables in bin/), which src/torch_plugin.cpp dlopens the first time training is used.
 find_package(Torch REQUIRED)
 
+# The torch-free code both sides need (bundle I/O, inference, training data, options): one static library,
+# position independent (CMAKE_POSITION_INDEPENDENT_CODE), linked by procspace_train and by the plugin.
+file(GLOB core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp)
+add_library(procspace_train_core STATIC ${core_sources})
+target_include_directories(procspace_train_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(procspace_train_core PUBLIC procspace::features PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+
 procspace_add_library(train
-  PUBLIC_DEPS procspace::features procspace::sampling
+  PUBLIC_DEPS procspace_train_core procspace::features procspace::sampling
   PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # Figures (src/plot.cpp) are drawn with PLplot's cairo drivers (memcairo for PNG, svgcairo for SVG).
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
@@ -12,27 +19,14 @@ pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 target_link_libraries(procspace_train PRIVATE PkgConfig::PLPLOT opencv_core opencv_imgproc)
 
-# The plugin compiles the torch-free sources it calls itself instead of linking procspace_train, so that
-# procspace_train can depend on it (a module may not be in a link cycle) and every program that links
-# procspace::train gets the plugin built.
-add_library(procspace_torch MODULE
-  ${CMAKE_CURRENT_SOURCE_DIR}/torch/autoencoder_torch.cpp ${CMAKE_CURRENT_SOURCE_DIR}/torch/plugin_entry.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/train_options.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/bundle.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/training_data.cpp)
-target_include_directories(procspace_torch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(procspace_torch PRIVATE ${TORCH_LIBRARIES} procspace::features fmt::fmt
+# A module may not be in a link cycle, so the plugin links the core, not procspace_train; every program that
+# links procspace::train gets the plugin built.
+add_library(procspace_torch MODULE ${CMAKE_CURRENT_SOURCE_DIR}/torch/autoencoder_torch.cpp
+                                   ${CMAKE_CURRENT_SOURCE_DIR}/torch/plugin_entry.cpp)
+target_include_directories(procspace_torch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(procspace_torch PRIVATE ${TORCH_LIBRARIES} procspace_train_core fmt::fmt
                       nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 set_target_properties(procspace_torch PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 add_dependencies(procspace_train procspace_torch)
 target_compile_definitions(procspace_train PRIVATE
   PROCSPACE_TORCH_PLUGIN_BUILD_PATH="$<TARGET_FILE:procspace_torch>")
-
-# A plugin with a wrong ABI version, for the loader's stale-plugin test (tests/train/torch_plugin_test.cpp).
-if(PROCSPACE_BUILD_TESTS)
-  add_library(procspace_torch_stale MODULE ${PROJECT_SOURCE_DIR}/tests/train/stale_torch_plugin.cpp)
-  target_include_directories(procspace_torch_stale PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
-                                                           ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(procspace_torch_stale PRIVATE procspace::features)
-  set_target_properties(procspace_torch_stale PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests/train)
-  add_dependencies(procspace_train procspace_torch_stale)
-endif()

@@ -4,7 +4,6 @@
 
 #include <atomic>
 #include <cmath>
-#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <mutex>
@@ -44,16 +43,8 @@ class Extractor : public FeatureExtractor {
       : model_(std::move(model)),
         options_(options),
         light_field_(light_field),
-        dictionary_(std::move(dictionary)) {
-    const size_t bins = static_cast<size_t>(options_.shape_context.bins());
-    if (light_field_) {
-      for (int v = 0; v < options_.views; ++v)
-        layout_.push_back({fmt::format("view{}.shape_context", v), v * bins, bins});
-    } else {
-      layout_.push_back({"front.shape_context", 0, bins});
-      layout_.push_back({"front.textons", bins, static_cast<size_t>(options_.textons.textons)});
-    }
-  }
+        dictionary_(std::move(dictionary)),
+        layout_(feature_layout(model_, options_)) {}
 
   const std::string& model() const override { return model_; }
   const std::vector<FeatureBlock>& layout() const override { return layout_; }
@@ -120,7 +111,7 @@ class Extractor : public FeatureExtractor {
 std::unique_ptr<Extractor> make_extractor(const std::string& model_name, const FeatureOptions& options) {
   options.validate();
   model(model_name);  // throws ParamError naming the known models
-  const bool light_field = model_name != "trees" || options.tree_features == TreeFeatures::kLightField;
+  const bool light_field = !uses_front_render(model_name, options);
   if (light_field) return std::make_unique<Extractor>(model_name, options, true, nullptr);
   auto extractor = std::make_unique<Extractor>(model_name, options, false, nullptr);
   extractor->set_dictionary(
@@ -129,34 +120,6 @@ std::unique_ptr<Extractor> make_extractor(const std::string& model_name, const F
 }
 
 }  // namespace
-
-void FeatureOptions::validate() const {
-  if (views < 1 || views > kLightFieldViews)
-    throw Error(fmt::format("feature views {} is outside 1..{}", views, kLightFieldViews));
-  if (size < 16 || size > kMaxLightFieldSize)
-    throw Error(fmt::format("feature render size {} is outside 16..{}", size, kMaxLightFieldSize));
-  if (texton_training_shapes < 1)
-    throw Error(fmt::format("texton training shapes must be positive, got {}", texton_training_shapes));
-  shape_context.validate();
-  textons.validate();
-}
-
-std::string default_texton_dictionary_path(const FeatureOptions& o) {
-  namespace fs = std::filesystem;
-  fs::path dir;
-  if (const char* d = std::getenv("PROCSPACE_CACHE_DIR"); d && *d) {
-    dir = d;
-  } else if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) {
-    dir = fs::path(x) / "procspace";
-  } else if (const char* h = std::getenv("HOME"); h && *h) {
-    dir = fs::path(h) / ".cache" / "procspace";
-  } else {
-    dir = fs::temp_directory_path() / "procspace";
-  }
-  return (dir / fmt::format("textons-trees-{}-k{}-s{}-n{}-px{}.json", model("trees").spec().hash(),
-                            o.textons.textons, o.textons.seed, o.texton_training_shapes, o.size))
-      .string();
-}
 
 TextonDictionary trees_texton_dictionary(const FeatureOptions& options, Renderer& renderer) {
   options.validate();

@@ -39,6 +39,14 @@ void throw_not_an_integer(const nlohmann::json& value, const std::string& field,
   throw FormatError(fmt::format("{}: field '{}' must be an integer, not {}", where, field, value.dump()));
 }
 
+void throw_missing_field(const std::string& field, const std::string& where) {
+  throw FormatError(fmt::format("{}: missing field '{}'", where, field));
+}
+
+void throw_wrong_type(const std::string& field, const std::string& where, const std::string& why) {
+  throw FormatError(fmt::format("{}: field '{}' has the wrong type ({})", where, field, why));
+}
+
 void throw_integer_out_of_range(const nlohmann::json& value, const std::string& field,
                                 const std::string& where, int64_t min, uint64_t max) {
   throw FormatError(

@@ -473,6 +473,7 @@ void emit_leaf(const Attachment& at, float azimuth, float down, float length, co
 class Trees : public ProceduralModel {
  public:
   std::string name() const override { return "trees"; }
+  bool frontal() const override { return true; }
   std::string description() const override {
     return "Weber & Penn 1995 trees, continuous in every parameter (Talton et al. 2008, section 6.1)";
   }

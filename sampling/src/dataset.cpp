@@ -46,14 +46,11 @@ void Dataset::validate() const {
   for (size_t i = 0; i < features.data.size(); ++i)
     if (!std::isfinite(features.data[i]))
       fail(fmt::format("features[{}][{}] is not finite", i / features.cols, i % features.cols));
-  size_t width = 0;
-  for (const FeatureBlock& block : feature_layout) {
-    if (block.offset != width)
-      fail(fmt::format("feature block '{}' starts at {}, expected {}", block.name, block.offset, width));
-    width += block.size;
+  try {
+    feature_source.validate(model, features.cols);
+  } catch (const ValidationError& e) {
+    fail(e.what());
   }
-  if (!feature_layout.empty() && width != features.cols)
-    fail(fmt::format("'feature_layout' covers {} columns, features has {}", width, features.cols));
   for (double e : energies)
     if (!std::isfinite(e) || e < 0.0) fail(fmt::format("'energies' holds {}", e));
   if (!(w > 0.0 && w < 1.0)) fail(fmt::format("'w' = {} is not in (0, 1)", w));
@@ -86,7 +83,7 @@ void Dataset::validate() const {
 }
 
 Dataset make_dataset(const SamplerResult& result, const SamplerOptions& options, const std::string& model,
-                     const std::string& spec_hash, const std::vector<FeatureBlock>& layout) {
+                     const std::string& spec_hash, const FeatureSource& features) {
   Dataset d;
   d.model = model;
   d.spec_hash = spec_hash;
@@ -95,7 +92,7 @@ Dataset make_dataset(const SamplerResult& result, const SamplerOptions& options,
   d.w = options.w;
   d.converged = result.converged;
   d.pool_size = result.pool_seeds.size();
-  d.feature_layout = layout;
+  d.feature_source = features;
   d.ctree_newick = to_newick(result.ctree);
   d.selected_leaves = result.selected;
   const size_t rows = result.selected.size();
@@ -111,9 +108,6 @@ Dataset make_dataset(const SamplerResult& result, const SamplerOptions& options,
 
 void save_dataset(const Dataset& dataset, const std::string& dir) {
   dataset.validate();
-  nlohmann::json layout = nlohmann::json::array();
-  for (const FeatureBlock& b : dataset.feature_layout)
-    layout.push_back({{"name", b.name}, {"offset", b.offset}, {"size", b.size}});
   const nlohmann::json manifest = {
       {"format", kDatasetFormat},
       {"version", Dataset::kVersion},
@@ -128,7 +122,9 @@ void save_dataset(const Dataset& dataset, const std::string& dir) {
       {"w", dataset.w},
       {"converged", dataset.converged},
       {"pool_size", dataset.pool_size},
-      {"feature_layout", layout},
+      {"feature_layout", to_json(dataset.feature_source.layout)},
+      {"feature_options",
+       dataset.feature_source.options ? to_json(*dataset.feature_source.options) : nlohmann::json(nullptr)},
       {"sample_seeds", dataset.sample_seeds},
       {"pool",
        {{"prior", dataset.prior},
@@ -178,9 +174,9 @@ Dataset load_dataset(const std::string& dir, const std::string& expected_spec_ha
                     format == "procspace-bundle" ? " (this is a trained bundle, not a dataset)" : ""));
   int version = 0;
   get("version", version);
-  if (version != Dataset::kVersion)
-    throw FormatError(fmt::format("{}: field 'version' is {}, this build reads {}", manifest_path, version,
-                                  Dataset::kVersion));
+  if (version != 1 && version != Dataset::kVersion)
+    throw FormatError(fmt::format("{}: field 'version' is {}, this build reads 1 and {}", manifest_path,
+                                  version, Dataset::kVersion));
   Dataset d;
   size_t rows = 0, param_count = 0, feature_count = 0, iterations = 0;
   get("model", d.model);
@@ -212,17 +208,14 @@ Dataset load_dataset(const std::string& dir, const std::string& expected_spec_ha
   get("feature_layout", layout);
   if (!layout.is_array() || layout.empty())
     throw FormatError(fmt::format("{}: field 'feature_layout' is not a non-empty array", manifest_path));
-  for (const nlohmann::json& b : layout) {
-    FeatureBlock block;
-    try {
-      block.name = b.at("name").get<std::string>();
-      block.offset = json_integer<size_t>(b.at("offset"), "feature_layout offset", manifest_path);
-      block.size = json_integer<size_t>(b.at("size"), "feature_layout size", manifest_path);
-    } catch (const nlohmann::json::exception&) {
-      throw FormatError(
-          fmt::format("{}: field 'feature_layout' has a bad block {}", manifest_path, b.dump()));
-    }
-    d.feature_layout.push_back(block);
+  d.feature_source.layout = feature_layout_from_json(layout, manifest_path + " feature_layout");
+  if (version >= 2) {
+    nlohmann::json options;
+    get("feature_options", options);
+    if (!options.is_null())
+      d.feature_source.options = feature_options_from_json(options, manifest_path + " feature_options");
+  } else if (same_layout(feature_layout(d.model, FeatureOptions{}), d.feature_source.layout)) {
+    d.feature_source.options = FeatureOptions{};  // what every version 1 writer used
   }
   const std::vector<std::string> known = model_names();
   if (std::find(known.begin(), known.end(), d.model) == known.end())

@@ -61,7 +61,8 @@ SampleResult sample_dataset(const ProceduralModel& model, const SampleOptions& o
     return double(extractor->distance(a, b));
   };
   const SamplerResult result = run_ctree_sampler(sampler, features, distance, progress, cancel);
-  Dataset d = make_dataset(result, sampler, model.name(), model.spec().hash(), extractor->layout());
+  Dataset d = make_dataset(result, sampler, model.name(), model.spec().hash(),
+                           {extractor->layout(), options.features});
   d.prior = prior_name(options.pool.prior);
   d.kde_fraction = options.pool.kde_fraction;
   d.kde_landmarks = options.pool.landmarks_path;

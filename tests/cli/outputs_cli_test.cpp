@@ -90,6 +90,11 @@ TEST_F(OutputsCli, AFileOutputIsCheckedBeforeAnyWork) {
   expect_refused("qmc --quartets DIR/file.txt --out DIR/file.txt", {"--out", "is the input"});
 }
 
+TEST_F(OutputsCli, AFolderTheFileSystemRefusesIsOneLineExitTwo) {
+  const std::string too_long = "DIR/" + std::string(300, 'a') + "/run";  // a name over NAME_MAX
+  expect_refused("pipeline containers --out " + too_long, {"--out", "cannot create the folder"});
+}
+
 TEST_F(OutputsCli, ASimulationWithADamagedBundleLeavesNoDatabase) {
   { std::ofstream(dir_ / "bundle/weights.bin", std::ios::binary | std::ios::trunc) << "short"; }
   expect_refused("study simulate --model DIR/bundle --participants 1 --out DIR/new.sqlite", {"bundle"});

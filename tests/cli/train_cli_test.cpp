@@ -69,6 +69,9 @@ TEST_F(TrainCli, PipelineWritesEveryStageOutputAndASummary) {
        {"[1/6] dataset", "[2/6] bundle", "[3/6] baseline", "[4/6] cv", "[5/6] eval", "[6/6] grids"})
     EXPECT_NE(first_.output.find(stage), std::string::npos) << stage;
   EXPECT_NE(first_.output.find("stage"), std::string::npos);  // the summary table's header
+  // Its log is a pipe here: whole progress lines, never a line redrawn with '\r'.
+  EXPECT_EQ(first_.output.find('\r'), std::string::npos);
+  EXPECT_NE(first_.output.find("epoch    4/4"), std::string::npos) << first_.output;
   const std::string cv = slurp(run_dir() / "cv.json");
   EXPECT_NE(cv.find("\"normalized\""), std::string::npos);
   EXPECT_NE(cv.find("\"params\": 1.0"), std::string::npos);

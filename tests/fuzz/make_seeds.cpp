@@ -54,7 +54,7 @@ Dataset small_dataset() {
   d.energies = {0.5, 0.3, 0.25};
   d.converged = true;
   d.pool_size = 5;
-  d.feature_layout = {{"view0.shape_context", 0, 2}, {"view1.shape_context", 2, 2}};
+  d.feature_source.layout = {{"view0.shape_context", 0, 2}, {"view1.shape_context", 2, 2}};
   d.ctree_newick = "((0,1),2,(3,4));";
   d.selected_leaves = {0, 2, 4};
   d.params = {3, spec.size(), {}};

@@ -27,7 +27,7 @@ Dataset small_dataset() {
   d.w = 0.5;
   d.converged = true;
   d.pool_size = 5;
-  d.feature_layout = {{"view0.shape_context", 0, 2}, {"view1.shape_context", 2, 2}};
+  d.feature_source.layout = {{"view0.shape_context", 0, 2}, {"view1.shape_context", 2, 2}};
   d.ctree_newick = "((0,1),2,(3,4));";
   d.selected_leaves = {0, 2, 4};
   d.params = {3, spec.size(), {}};
@@ -74,15 +74,54 @@ TEST(Dataset, RoundTrip) {
   EXPECT_EQ(back.selected_leaves, d.selected_leaves);
   EXPECT_EQ(back.params.data, d.params.data);
   EXPECT_EQ(back.features.data, d.features.data);
-  ASSERT_EQ(back.feature_layout.size(), 2u);
-  EXPECT_EQ(back.feature_layout[1].name, "view1.shape_context");
-  EXPECT_EQ(back.feature_layout[1].offset, 2u);
+  ASSERT_EQ(back.feature_source.layout.size(), 2u);
+  EXPECT_EQ(back.feature_source.layout[1].name, "view1.shape_context");
+  EXPECT_EQ(back.feature_source.layout[1].offset, 2u);
+  EXPECT_FALSE(back.feature_source.options.has_value());  // this layout has no options that give it
   // Overwriting leaves no temp siblings behind.
   save_dataset(d, dir);
   size_t entries = 0;
   for (const auto& e : fs::directory_iterator(fs::path(dir).parent_path()))
     entries += e.path().filename().string().find("dataset_round_trip") != std::string::npos;
   EXPECT_EQ(entries, 1u);
+}
+
+// The feature options are stored, never inferred; a version 1 manifest (none stored) reads the defaults
+// every version 1 writer used, when they give its layout.
+TEST(Dataset, FeatureOptionsRoundTripAndVersionOneReadsTheDefaults) {
+  const std::string dir = temp_dir("dataset_feature_options");
+  Dataset d = small_dataset();
+  FeatureOptions o;
+  o.views = 1;
+  o.size = 64;
+  o.shape_context.radial_bins = 1;
+  o.shape_context.angular_bins = 4;  // one block of 4: the dataset's 4 feature columns
+  d.feature_source = {feature_layout(d.model, o), o};
+  save_dataset(d, dir);
+  const Dataset back = load_dataset(dir);
+  ASSERT_TRUE(back.feature_source.options.has_value());
+  EXPECT_EQ(back.feature_source.options->size, 64);
+  EXPECT_EQ(back.feature_source.options->shape_context.angular_bins, 4);
+  EXPECT_TRUE(same_layout(back.feature_source.layout, d.feature_source.layout));
+
+  edit_manifest(dir, [](nlohmann::json& m) { m["feature_options"]["views"] = 2; });
+  EXPECT_NE(load_error(dir).find("feature options give 2 blocks"), std::string::npos) << load_error(dir);
+  edit_manifest(dir, [](nlohmann::json& m) {
+    m["version"] = 1;
+    m.erase("feature_options");
+  });
+  EXPECT_FALSE(load_dataset(dir).feature_source.options.has_value());  // FeatureOptions{} gives 10 blocks
+
+  d.features = {3, 600, std::vector<float>(3 * 600, 0.5f)};
+  d.feature_source = {feature_layout(d.model, FeatureOptions{}), FeatureOptions{}};
+  save_dataset(d, dir);
+  edit_manifest(dir, [](nlohmann::json& m) {
+    m["version"] = 1;
+    m.erase("feature_options");
+  });
+  const Dataset v1 = load_dataset(dir);
+  ASSERT_TRUE(v1.feature_source.options.has_value());
+  EXPECT_EQ(v1.feature_source.options->views, FeatureOptions{}.views);
 }
 
 TEST(Dataset, DamagedManifestsNameTheField) {

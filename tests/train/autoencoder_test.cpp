@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 
+#include "common/random_bundle.hpp"
 #include "procspace/models/error.hpp"
 #include "procspace/train/bundle.hpp"
 #include "procspace/train/evaluation.hpp"
@@ -122,11 +124,17 @@ TEST(Training, TinySyntheticDatasetLowersItsLoss) {
   TrainOptions o = tiny_options();
   o.validation_fraction = 0.2;
   int calls = 0;
+  double elapsed = 0.0, last_eta = -1.0;
+  const int total = 3 * o.pretrain_epochs + o.finetune_epochs;
   const Bundle b = train_autoencoder(data, o, [&](const TrainProgress& p) {
     ++calls;
-    EXPECT_GE(p.eta_s, 0.0);
+    // The ETA is the mean epoch time so far times the epochs left, so it is 0 after the last one.
+    EXPECT_GE(p.elapsed_s, elapsed);
+    EXPECT_NEAR(p.eta_s, p.elapsed_s / calls * (total - calls), 1e-9 * (1.0 + p.elapsed_s * total));
+    elapsed = p.elapsed_s, last_eta = p.eta_s;
   });
-  EXPECT_EQ(calls, 3 * o.pretrain_epochs + o.finetune_epochs);
+  EXPECT_EQ(calls, total);
+  EXPECT_EQ(last_eta, 0.0);
   double first = -1, last = -1;
   for (const auto& h : b.history)
     if (h.stage == "finetune") (first < 0 ? first : last) = h.train_loss, last = h.train_loss;
@@ -315,10 +323,10 @@ TEST(Evaluation, CSearchAndCrossValidationRunAndNormalize) {
     EXPECT_NEAR(step.objective, step.param_mse + step.feature_mse, 1e-12);
     best = std::min(best, step.objective);
   }
-  for (const auto& step : r.steps)
-    if (step.c == r.best_c) {
-      EXPECT_DOUBLE_EQ(step.objective, best);
-    }
+  const auto chosen = std::find_if(r.steps.begin(), r.steps.end(),
+                                   [&](const CSearchStep& step) { return step.c == r.best_c; });
+  ASSERT_NE(chosen, r.steps.end()) << "best_c " << r.best_c << " is no candidate that was tried";
+  EXPECT_DOUBLE_EQ(chosen->objective, best);
 
   const CrossValidationResult cv = cross_validate(data, o, 3);
   ASSERT_EQ(cv.normalized.size(), 4u);
@@ -327,6 +335,75 @@ TEST(Evaluation, CSearchAndCrossValidationRunAndNormalize) {
   const std::string json = cv.to_json();
   EXPECT_NE(json.find("\"normalized\""), std::string::npos);
   EXPECT_NE(json.find("\"features\""), std::string::npos);
+}
+
+// A trainer whose bundle reconstructs every standardized input as 10 log2(c / optimum): the c search's
+// objective is then smallest at c = optimum and grows with |log2(c / optimum)|.
+CSearchOptions search_with_optimum(double optimum, std::vector<TrainOptions>* trained) {
+  CSearchOptions s;
+  s.train = [=](const TrainingData& data, const TrainOptions& o, const ProgressCallback&) {
+    trained->push_back(o);
+    Bundle b;
+    b.model = data.model;
+    b.spec_hash = data.spec_hash;
+    b.architecture = Architecture::from_input(static_cast<int>(data.params.cols()),
+                                              static_cast<int>(data.features.cols()), o.code);
+    b.c = o.c;
+    procspace::testing::fill_random_weights(b, 1);
+    b.decoder[2].weight.setZero();
+    b.decoder[2].bias.setConstant(static_cast<float>(10.0 * std::log2(o.c / optimum)));
+    return b;
+  };
+  return s;
+}
+
+std::vector<double> tried(const CSearchResult& r) {
+  std::vector<double> c;
+  for (const CSearchStep& step : r.steps) c.push_back(step.c);
+  return c;
+}
+
+TEST(Evaluation, CSearchWalksTowardsTheOptimumThenRefines) {
+  const TrainingData data = make_synthetic_data(40, 4, 6, 2);
+  std::vector<TrainOptions> trained;
+  const CSearchResult up = search_c(data, tiny_options(), search_with_optimum(4.0, &trained));
+  EXPECT_DOUBLE_EQ(up.best_c, 4.0);
+  const double r2 = std::sqrt(2.0);
+  const std::vector<double> up_tried{1, 2, 4, 8, 4 * r2, 4 / r2};
+  ASSERT_EQ(tried(up).size(), up_tried.size());
+  for (size_t k = 0; k < up_tried.size(); ++k) EXPECT_NEAR(tried(up)[k], up_tried[k], 1e-12) << k;
+  // Each candidate trains on the 80% training rows with its c and no validation split of its own.
+  ASSERT_EQ(trained.size(), up_tried.size());
+  for (size_t k = 0; k < trained.size(); ++k) {
+    EXPECT_DOUBLE_EQ(trained[k].c, up.steps[k].c);
+    EXPECT_EQ(trained[k].validation_fraction, 0.0);
+  }
+  // Up from 1 is worse, so the walk goes down.
+  trained.clear();
+  const CSearchResult down = search_c(data, tiny_options(), search_with_optimum(0.25, &trained));
+  EXPECT_DOUBLE_EQ(down.best_c, 0.25);
+  const std::vector<double> down_tried{1, 2, 0.5, 0.25, 0.125, 0.25 * r2, 0.25 / r2};
+  ASSERT_EQ(tried(down).size(), down_tried.size());
+  for (size_t k = 0; k < down_tried.size(); ++k) EXPECT_NEAR(tried(down)[k], down_tried[k], 1e-12) << k;
+  for (size_t k = 0; k < down.steps.size(); ++k)
+    if (down.steps[k].c != down.best_c) {
+      EXPECT_GT(down.steps[k].objective, down.steps[3].objective) << k;
+    }
+}
+
+TEST(Evaluation, CSearchStopsAtItsBudgetAndRefusesBadInputs) {
+  const TrainingData data = make_synthetic_data(40, 4, 6, 2);
+  std::vector<TrainOptions> trained;
+  CSearchOptions s = search_with_optimum(4.0, &trained);
+  s.max_steps = 2;
+  const CSearchResult r = search_c(data, tiny_options(), s);
+  EXPECT_EQ(tried(r), (std::vector<double>{1, 2}));
+  EXPECT_DOUBLE_EQ(r.best_c, 2.0);
+  s.factor = 1.0;
+  EXPECT_THROW(search_c(data, tiny_options(), s), Error);
+  TrainOptions params_only = tiny_options();
+  params_only.inputs = InputMode::kParams;
+  EXPECT_THROW(search_c(data, params_only, search_with_optimum(4.0, &trained)), Error);
 }
 
 }  // namespace

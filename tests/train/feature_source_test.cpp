@@ -35,69 +35,8 @@ FeatureOptions one_view() {
   return o;
 }
 
-TEST(FeatureSource, ExpectedLayoutIsTheExtractorsLayout) {
-  for (const int views : {10, 3}) {
-    FeatureOptions o;
-    o.views = views;
-    const auto extractor = make_feature_extractor("containers", o);  // the renderer is made on first use only
-    EXPECT_TRUE(same_layout(expected_feature_layout("containers", o), extractor->layout())) << views;
-    o.tree_features = TreeFeatures::kLightField;
-    const auto trees = make_feature_extractor("trees", o);
-    EXPECT_TRUE(same_layout(expected_feature_layout("trees", o), trees->layout())) << views;
-  }
-  // The Trees 2D path (its extractor would learn textons): front shape context, then the texton histogram.
-  FeatureOptions o;
-  o.textons.textons = 16;
-  const auto front = expected_feature_layout("trees", o);
-  ASSERT_EQ(front.size(), 2u);
-  EXPECT_EQ(front[0].name, "front.shape_context");
-  EXPECT_EQ(front[0].size, static_cast<size_t>(o.shape_context.bins()));
-  EXPECT_EQ(front[1].name, "front.textons");
-  EXPECT_EQ(front[1].offset, front[0].size);
-  EXPECT_EQ(front[1].size, 16u);
-}
-
-TEST(FeatureSource, OptionsAreInferredFromADatasetLayout) {
-  FeatureOptions o;
-  o.views = 4;
-  const auto inferred = infer_feature_options("containers", expected_feature_layout("containers", o));
-  ASSERT_TRUE(inferred.has_value());
-  EXPECT_EQ(inferred->views, 4);
-  o.textons.textons = 24;
-  const auto trees = infer_feature_options("trees", expected_feature_layout("trees", o));
-  ASSERT_TRUE(trees.has_value());
-  EXPECT_EQ(trees->tree_features, TreeFeatures::kFrontRender);
-  EXPECT_EQ(trees->textons.textons, 24);
-  o.tree_features = TreeFeatures::kLightField;
-  const auto trees_lf = infer_feature_options("trees", expected_feature_layout("trees", o));
-  ASSERT_TRUE(trees_lf.has_value());
-  EXPECT_EQ(trees_lf->tree_features, TreeFeatures::kLightField);
-  // Bins other than the default 5 x 12 cannot be told apart (4 x 15 = 60 = 5 x 12, 4 x 12 = 48): not
-  // inferred.
-  FeatureOptions bins;
-  bins.shape_context.radial_bins = 4;
-  EXPECT_FALSE(infer_feature_options("containers", expected_feature_layout("containers", bins)).has_value());
-  EXPECT_FALSE(infer_feature_options("containers", {}).has_value());
-}
-
-TEST(FeatureSource, ValidateNamesWhatDoesNotFit) {
-  const FeatureOptions o = one_view();
-  const FeatureSource good{expected_feature_layout("containers", o), o};
-  EXPECT_NO_THROW(good.validate("containers", 60));
-  EXPECT_THROW(good.validate("containers", 61), ValidationError);
-  FeatureSource gap = good;
-  gap.layout[0].offset = 1;
-  EXPECT_THROW(gap.validate("containers", 60), ValidationError);
-  FeatureSource other = good;
-  other.options->views = 2;
-  try {
-    other.validate("containers", 60);
-    ADD_FAILURE() << "options giving another layout were accepted";
-  } catch (const ValidationError& e) {
-    EXPECT_NE(std::string(e.what()).find("feature options give 2 blocks"), std::string::npos) << e.what();
-  }
-  const FeatureSource options_only{{}, o};
-  EXPECT_THROW(options_only.validate("containers", 60), ValidationError);
+TEST(FeatureSource, TrainingDataChecksItsSource) {
+  const FeatureSource good{feature_layout("containers", one_view()), one_view()};
   TrainingData data = make_synthetic_data(10, 3, 59, 1);
   data.feature_source = good;
   EXPECT_THROW(data.validate(), ValidationError);  // 59 feature columns, the layout covers 60
@@ -108,7 +47,7 @@ class FeatureSourceBundle : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     TrainingData data = make_synthetic_data(40, 4, 60, 2);
-    data.feature_source = {expected_feature_layout(data.model, one_view()), one_view()};
+    data.feature_source = {feature_layout(data.model, one_view()), one_view()};
     TrainOptions o;
     o.pretrain_epochs = 1;
     o.finetune_epochs = 2;
@@ -138,11 +77,11 @@ TEST_F(FeatureSourceBundle, TrainingKeepsTheSourceAndTheManifestRoundTripsIt) {
   EXPECT_EQ(o.textons.textons, FeatureOptions{}.textons.textons);
   EXPECT_EQ(feature_options_for_encode(loaded).size, 64);
   EXPECT_FALSE(feature_options_for_encode(loaded).write_texton_dictionary);  // a loader never writes
-  EXPECT_NO_THROW(check_feature_layout(loaded, expected_feature_layout(loaded.model, o)));
+  EXPECT_NO_THROW(check_feature_layout(loaded, feature_layout(loaded.model, o)));
   FeatureOptions two = o;
   two.views = 2;
   try {
-    check_feature_layout(loaded, expected_feature_layout(loaded.model, two));
+    check_feature_layout(loaded, feature_layout(loaded.model, two));
     ADD_FAILURE() << "a two-view layout was accepted for a one-view bundle";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("feature block 1 is 'view1.shape_context'"), std::string::npos)
@@ -188,8 +127,8 @@ TEST_F(FeatureSourceBundle, VersionOneBundlesLoadWithTheDefaultOptions) {
   EXPECT_TRUE(v1.feature_source.layout.empty());
   EXPECT_EQ(feature_options_for_encode(v1).views, FeatureOptions{}.views);
   // Without a stored layout only the width is checked: 10 default views give 600 features, not 60.
-  EXPECT_THROW(check_feature_layout(v1, expected_feature_layout(v1.model, FeatureOptions{})), Error);
-  EXPECT_NO_THROW(check_feature_layout(v1, expected_feature_layout(v1.model, one_view())));
+  EXPECT_THROW(check_feature_layout(v1, feature_layout(v1.model, FeatureOptions{})), Error);
+  EXPECT_NO_THROW(check_feature_layout(v1, feature_layout(v1.model, one_view())));
 }
 
 }  // namespace

@@ -28,7 +28,7 @@ Bundle tiny_bundle(uint64_t seed = 3) {
   Bundle b;
   b.model = "containers";
   b.spec_hash = spec.hash();
-  b.feature_source.layout = expected_feature_layout("containers", tiny_features());
+  b.feature_source.layout = feature_layout("containers", tiny_features());
   b.feature_source.options = tiny_features();
   int width = 0;
   for (const FeatureBlock& block : b.feature_source.layout) width += static_cast<int>(block.size);

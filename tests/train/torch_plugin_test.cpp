@@ -72,7 +72,7 @@ TEST(TorchPlugin, MissingPluginGivesAnErrorNamingThePathTriedAndDlerror) {
 
 TEST(TorchPlugin, StalePluginIsRejectedNamingItsAbiVersion) {
   const std::string stale = PROCSPACE_BINARY_DIR "/tests/train/libprocspace_torch_stale.so";
-  ASSERT_TRUE(fs::exists(stale)) << stale << " is built with the tests (train/CMakeLists.txt)";
+  ASSERT_TRUE(fs::exists(stale)) << stale << " is built with the tests (tests/CMakeLists.txt)";
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(load_and_exit(stale), ::testing::ExitedWithCode(3),
               "libprocspace_torch_stale.so is stale: ABI version 1001, this program needs 1");

@@ -79,4 +79,25 @@ DissimilarityResult cumulative_dissimilarity(const Bundle& bundle, const Feature
   return dissimilarity_of_grid(fm, density, bundle.architecture.code);
 }
 
+nlohmann::json DissimilarityComparison::to_json() const {
+  return {{"density", density},
+          {"samples", ours.samples},
+          {"D", ours.d},
+          {"D_baseline", baseline.d},
+          {"D_N", d_n()},
+          {"spread", ours.spread},
+          {"spread_baseline", baseline.spread},
+          {"relative", ours.relative()},
+          {"relative_baseline", baseline.relative()},
+          {"D_N_relative", d_n_relative()}};
+}
+
+DissimilarityComparison compare_dissimilarity(const Bundle& ours, const Bundle& baseline,
+                                              const FeatureOptions& features, int density, int threads) {
+  if (ours.model != baseline.model)
+    throw Error(fmt::format("bundles are for '{}' and '{}'", ours.model, baseline.model));
+  return {density, cumulative_dissimilarity(ours, features, density, threads),
+          cumulative_dissimilarity(baseline, features, density, threads)};
+}
+
 }  // namespace procspace::train

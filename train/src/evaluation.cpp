@@ -63,8 +63,9 @@ CSearchResult search_c(const TrainingData& data, const TrainOptions& options, co
     TrainOptions o = options;
     o.c = c;
     o.validation_fraction = 0.0;
-    const ReconstructionErrors e =
-        reconstruction_errors(train_autoencoder(train_data, o, progress), held_data);
+    const Bundle trained =
+        search.train ? search.train(train_data, o, progress) : train_autoencoder(train_data, o, progress);
+    const ReconstructionErrors e = reconstruction_errors(trained, held_data);
     const CSearchStep step{c, e.block_sum(), e.param_mse, e.feature_mse};
     result.steps.push_back(step);
     if (on_step) on_step(step);

@@ -125,7 +125,7 @@ RowMatrixF encode_shapes(const Bundle& bundle, const std::vector<Params>& raw, i
   if (bundle.architecture.feature_dim > 0) {
     // The features are computed as the training dataset's were (the bundle's feature source).
     const FeatureOptions options = feature_options_for_encode(bundle);
-    check_feature_layout(bundle, expected_feature_layout(bundle.model, options));
+    check_feature_layout(bundle, feature_layout(bundle.model, options));
     const std::vector<std::vector<float>> features = extract_features(m, raw, options, threads);
     f.resize(p.rows(), bundle.architecture.feature_dim);
     for (size_t i = 0; i < features.size(); ++i)
@@ -250,6 +250,29 @@ Image render_reach_sheet(const Bundle& bundle, const LatentQuality& quality, int
   }
   if (all.empty()) throw Error(fmt::format("reach sheet: '{}' has no presets", quality.model));
   return compose_sheet(all, all_labels, static_cast<int>(quality.presets.size()));
+}
+
+nlohmann::json LatentQuality::to_json() const {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const PresetQuality& p : presets)
+    rows.push_back({{"preset", p.preset},
+                    {"unit", p.unit},
+                    {"round_trip", p.round_trip},
+                    {"reach", p.reach},
+                    {"uniform_reach", p.uniform_reach},
+                    {"code", p.code},
+                    {"nearest", p.nearest},
+                    {"nearest_code", p.nearest_code}});
+  return {{"grid_shapes", grid_shapes},
+          {"presets", rows},
+          {"mean_round_trip", mean_round_trip()},
+          {"max_round_trip", max_round_trip()},
+          {"mean_reach", mean_reach()},
+          {"max_reach", max_reach()},
+          {"mean_uniform_reach", mean_uniform_reach()},
+          {"grid_variety", grid_variety},
+          {"prior_variety", prior_variety},
+          {"variety_ratio", variety_ratio()}};
 }
 
 }  // namespace procspace::train

@@ -17,11 +17,8 @@ RowMatrixF to_matrix(const NpyArray& a) {
 
 TrainingData read_training_data(const std::string& dir) {
   const Dataset dataset = load_dataset(dir);
-  TrainingData data{dataset.model,
-                    dataset.spec_hash,
-                    to_matrix(dataset.params),
-                    to_matrix(dataset.features),
-                    {dataset.feature_layout, infer_feature_options(dataset.model, dataset.feature_layout)}};
+  TrainingData data{dataset.model, dataset.spec_hash, to_matrix(dataset.params), to_matrix(dataset.features),
+                    dataset.feature_source};
   try {
     data.validate();
   } catch (const ValidationError& e) {

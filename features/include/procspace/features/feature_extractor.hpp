@@ -7,9 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "procspace/features/feature_options.hpp"
 #include "procspace/features/image.hpp"
-#include "procspace/features/shape_context.hpp"
-#include "procspace/features/textons.hpp"
 #include "procspace/models/error.hpp"
 #include "procspace/models/mesh.hpp"
 #include "procspace/models/procedural_model.hpp"
@@ -17,37 +16,6 @@
 namespace procspace {
 
 class Renderer;
-
-// How Trees are described: the paper's 2D path (front render) or, as for Containers, the 3D light field.
-enum class TreeFeatures { kFrontRender, kLightField };
-
-struct FeatureOptions {
-  int views = 10;  // light-field views (Chen et al.: 10 of the 20 dodecahedron vertices), in [1, 10]
-  int size = 128;  // silhouette / render side in pixels, in [16, 256]
-  ShapeContextOptions shape_context;
-  TextonOptions textons;
-  TreeFeatures tree_features = TreeFeatures::kFrontRender;
-  int texton_training_shapes = 24;  // random trees (seeds textons.seed + i) whose renders train the textons
-  // The Trees texton dictionary JSON: read if it exists and was learned with these options and the current
-  // Trees spec, else learned and written there. Empty: default_texton_dictionary_path(*this).
-  std::string texton_dictionary;
-  // false for options read from a file (a bundle's): nothing is written, a named texton_dictionary that is
-  // missing or learned otherwise is an error, a missing default cache is learned in memory only. Not stored.
-  bool write_texton_dictionary = true;
-
-  void validate() const;  // throws Error naming the bad field
-};
-
-// $PROCSPACE_CACHE_DIR, else $XDG_CACHE_HOME/procspace, else $HOME/.cache/procspace, else the temp dir;
-// the file name holds the Trees spec hash, texton count, seed, training shapes and render size.
-std::string default_texton_dictionary_path(const FeatureOptions& options);
-
-// One named block of the feature vector, e.g. {"view3.shape_context", 180, 60}.
-struct FeatureBlock {
-  std::string name;
-  size_t offset = 0;
-  size_t size = 0;
-};
 
 // What an extractor looks at: light-field silhouettes (views x 0/255 masks), or for the Trees 2D path the
 // front silhouette (1 mask) and the grey front render (front_render(), background kShadedBackground).
@@ -79,9 +47,10 @@ class FeatureExtractor {
   float distance(const std::vector<float>& a, const std::vector<float>& b) const;
 };
 
-// "containers": light field; "trees": options.tree_features. For the Trees 2D path this reads or learns the
-// texton dictionary (learning renders options.texton_training_shapes trees, a few seconds, once per cache).
-// Throws ParamError for an unknown model, Error for bad options or when no renderer can be made.
+// The light field, or for a frontal model (Trees) as options.tree_features says (feature_layout). For the
+// Trees 2D path this reads or learns the texton dictionary (learning renders options.texton_training_shapes
+// trees, a few seconds, once per cache). Throws ParamError for an unknown model, Error for bad options or
+// when no renderer can be made.
 std::unique_ptr<FeatureExtractor> make_feature_extractor(const std::string& model,
                                                          const FeatureOptions& options);
 

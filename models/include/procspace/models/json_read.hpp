@@ -16,6 +16,9 @@ nlohmann::json parse_json(const std::string& text, const std::string& source);
 
 [[noreturn]] void throw_not_an_integer(const nlohmann::json& value, const std::string& field,
                                        const std::string& where);
+[[noreturn]] void throw_missing_field(const std::string& field, const std::string& where);
+[[noreturn]] void throw_wrong_type(const std::string& field, const std::string& where,
+                                   const std::string& why);
 [[noreturn]] void throw_integer_out_of_range(const nlohmann::json& value, const std::string& field,
                                              const std::string& where, int64_t min, uint64_t max);
 
@@ -37,6 +40,22 @@ T json_integer(const nlohmann::json& value, const std::string& field, const std:
   }
   throw_integer_out_of_range(value, field, where, static_cast<int64_t>(Limits::min()),
                              static_cast<uint64_t>(Limits::max()));
+}
+
+// j[key] as T: a missing key, a non-object j or a value of another type is a FormatError "WHERE: ..." naming
+// the field; integers are read with json_integer.
+template <typename T>
+T json_field(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) throw_missing_field(key, where);
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    return json_integer<T>(j.at(key), key, where);
+  } else {
+    try {
+      return j.at(key).get<T>();
+    } catch (const nlohmann::json::exception& e) {
+      throw_wrong_type(key, where, e.what());
+    }
+  }
 }
 
 }  // namespace procspace

@@ -43,6 +43,9 @@ class ProceduralModel {
 
   Params preset(const std::string& preset_name) const;  // throws ParamError for an unknown preset
   virtual const DesignPrior& design_prior() const;      // DesignPrior{} unless the model has its own
+  // A 2D design seen from the front (Trees): the paper describes it by its front render (Yumer et al. 2015,
+  // "Shape features") and pictures show it from the front. false: a 3D shape, seen three-quarter.
+  virtual bool frontal() const { return false; }
 
   // Random raw parameters from a seed (std::mt19937_64 with portable draws, reproducible across runs and
   // platforms); Prior::kUniform gives every parameter uniform over its range, as before the design prior.

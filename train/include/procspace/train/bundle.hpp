@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "procspace/models/error.hpp"
 #include "procspace/train/training_data.hpp"
 
 namespace procspace::train {

@@ -2,6 +2,7 @@
 // uniform grid over the latent box, features recomputed from the generated meshes, summed over axis
 // neighbours.
 #pragma once
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,24 @@ struct DissimilarityResult {
   double spread = 0.0;
   double relative() const { return neighbour_terms > 0 && spread > 0 ? d / neighbour_terms / spread : 0.0; }
 };
+
+// eq. 7 of a space and of the params-only baseline at one density (Figure 6): D_N = D / D_baseline, and
+// the same at equal variety.
+struct DissimilarityComparison {
+  int density = 0;
+  DissimilarityResult ours, baseline;
+  double d_n() const { return baseline.d > 0 ? ours.d / baseline.d : 0.0; }
+  double d_n_relative() const {
+    return baseline.relative() > 0 ? ours.relative() / baseline.relative() : 0.0;
+  }
+  // {"density", "samples", "D", "D_baseline", "D_N", "spread", "spread_baseline", "relative",
+  // "relative_baseline", "D_N_relative"}: a row of `procspace eval`'s JSON.
+  nlohmann::json to_json() const;
+};
+// Both spaces measured with the same `features` (those `ours` was trained on). Throws Error for bundles of
+// different models, and what cumulative_dissimilarity throws.
+DissimilarityComparison compare_dissimilarity(const Bundle& ours, const Bundle& baseline,
+                                              const FeatureOptions& features, int density, int threads = 1);
 
 // Latent points of the uniform grid: `density` per axis from latent_min to latent_max, axis 0 fastest.
 RowMatrixF latent_grid(const Bundle& bundle, int density);

@@ -1,6 +1,7 @@
 // Model selection and evaluation built on train_autoencoder: the greedy search for c (eq. 5), k-fold
 // cross-validation of the denoising modes (Table 1), and reconstruction errors. Torch-free.
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,8 @@ struct CSearchOptions {
   double factor = 2.0;  // greedy moves multiply or divide c by this, then by sqrt(factor) to refine
   int max_steps = 10;   // candidates at most
   double validation_fraction = 0.2;
+  // Trains one candidate: train_autoencoder unless set (a test injects a trainer that needs no LibTorch).
+  std::function<Bundle(const TrainingData&, const TrainOptions&, const ProgressCallback&)> train = {};
 };
 // Greedy search: from `start`, move up or down by `factor` while the objective drops, then try the two
 // sqrt(factor) neighbours of the best. Each candidate trains with `options` (c replaced) on the training

@@ -4,6 +4,7 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,8 @@ struct LatentQuality {
   double mean_round_trip() const;
   double max_round_trip() const;
   double mean_uniform_reach() const;
+  // {"grid_shapes", "presets": [...], "mean_round_trip", ..., "variety_ratio"}: `procspace eval`'s JSON.
+  nlohmann::json to_json() const;
 };
 
 // Features of the presets, the uniform shapes (yardstick, uniform reach) and the prior draws. Throws

@@ -2,40 +2,21 @@
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
-#include <optional>
 #include <string>
 #include <vector>
 
-#include "procspace/features/feature_extractor.hpp"
+#include "procspace/features/feature_options.hpp"
 
 namespace procspace::train {
 
 using RowMatrixF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-// How the feature columns were computed, so `procspace encode` can compute them the same way.
-struct FeatureSource {
-  std::vector<FeatureBlock> layout{};       // the extractor's blocks; empty when unknown (synthetic)
-  std::optional<FeatureOptions> options{};  // options that reproduce `layout`; unset when unknown
-  // Throws ValidationError: blocks not back to back from 0, layout width != feature_dim, options without a
-  // layout, options invalid or giving another layout for `model` (expected_feature_layout).
-  void validate(const std::string& model, int feature_dim) const;
-};
-
-// FeatureExtractor::layout() of make_feature_extractor(model, options), without building the extractor (the
-// Trees 2D path would learn textons): "view<i>.shape_context" blocks, or front shape context then textons.
-std::vector<FeatureBlock> expected_feature_layout(const std::string& model, const FeatureOptions& options);
-// FeatureOptions{} with the views, tree features and texton count the layout shows, if their
-// expected_feature_layout is exactly `layout`; nullopt otherwise (e.g. non-default shape-context bins).
-std::optional<FeatureOptions> infer_feature_options(const std::string& model,
-                                                    const std::vector<FeatureBlock>& layout);
-bool same_layout(const std::vector<FeatureBlock>& a, const std::vector<FeatureBlock>& b);
 
 struct TrainingData {
   std::string model;               // procedural model name, e.g. "containers"
   std::string spec_hash;           // ParamSpec::hash() of that model
   RowMatrixF params;               // #samples by |p|, normalized to [0,1]
   RowMatrixF features;             // #samples by |f| (may have 0 columns for a params-only run)
-  FeatureSource feature_source{};  // from the Dataset's feature layout (read_training_data)
+  FeatureSource feature_source{};  // the Dataset's (read_training_data)
 
   Eigen::Index size() const { return params.rows(); }
   // Throws ValidationError: row counts differ, no samples, no params, NaN/inf, params outside [0,1], a
@@ -56,8 +37,8 @@ TrainingData make_synthetic_data(Eigen::Index samples, Eigen::Index param_dim, E
 namespace procspace::train {
 
 // Reads a Dataset folder (sampling/dataset.hpp load_dataset: manifest.json, params.npy normalized params,
-// features.npy) into TrainingData; the feature source is the manifest's feature_layout with the options
-// infer_feature_options finds for it. Validates it. Throws IoError / FormatError naming the file.
+// features.npy) into TrainingData with the dataset's feature source. Validates it. Throws IoError /
+// FormatError naming the file.
 TrainingData read_training_data(const std::string& dir);
 
 }  // namespace procspace::train

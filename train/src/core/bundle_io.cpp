@@ -87,22 +87,8 @@ std::vector<const DenseLayer*> all_layers(const Bundle& b) {
   return out;
 }
 
-// Typed access to a manifest field; throws FormatError naming the field.
-template <typename T>
-T field(const json& j, const std::string& key, const std::string& where) {
-  if (!j.is_object() || !j.contains(key))
-    throw FormatError(fmt::format("{}: missing field '{}'", where, key));
-  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>)
-    return json_integer<T>(j.at(key), key, where);
-  try {
-    return j.at(key).get<T>();
-  } catch (const json::exception& e) {
-    throw FormatError(fmt::format("{}: field '{}' has the wrong type ({})", where, key, e.what()));
-  }
-}
-
 Eigen::VectorXf vector_field(const json& j, const std::string& key, const std::string& where) {
-  const auto values = field<std::vector<float>>(j, key, where);
+  const auto values = json_field<std::vector<float>>(j, key, where);
   return Eigen::Map<const Eigen::VectorXf>(values.data(), static_cast<Eigen::Index>(values.size()));
 }
 std::vector<float> to_std(const Eigen::VectorXf& v) {
@@ -111,85 +97,6 @@ std::vector<float> to_std(const Eigen::VectorXf& v) {
 
 std::string activation_name(Activation a) {
   return a == Activation::kTanh ? "tanh" : "linear";
-}
-
-std::string tree_features_name(TreeFeatures t) {
-  return t == TreeFeatures::kLightField ? "light-field" : "front";
-}
-
-json to_json(const FeatureSource& source) {
-  json layout = json::array();
-  for (const FeatureBlock& b : source.layout)
-    layout.push_back({{"name", b.name}, {"offset", b.offset}, {"size", b.size}});
-  json options = nullptr;
-  if (const auto& o = source.options) {
-    const ShapeContextOptions& sc = o->shape_context;
-    const TextonOptions& t = o->textons;
-    options = {{"views", o->views},
-               {"size", o->size},
-               {"tree_features", tree_features_name(o->tree_features)},
-               {"texton_training_shapes", o->texton_training_shapes},
-               {"texton_dictionary", o->texton_dictionary},
-               {"shape_context",
-                {{"points", sc.points},
-                 {"radial_bins", sc.radial_bins},
-                 {"angular_bins", sc.angular_bins},
-                 {"inner_radius", sc.inner_radius},
-                 {"outer_radius", sc.outer_radius},
-                 {"threshold", sc.threshold}}},
-               {"textons",
-                {{"textons", t.textons},
-                 {"seed", t.seed},
-                 {"pixels_per_image", t.pixels_per_image},
-                 {"attempts", t.attempts},
-                 {"threshold", t.threshold}}}};
-  }
-  return {{"layout", layout}, {"options", options}};
-}
-
-FeatureSource feature_source_from(const json& j, const std::string& where) {
-  FeatureSource source;
-  const json layout = field<json>(j, "layout", where);
-  if (!layout.is_array()) throw FormatError(fmt::format("{}: field 'layout' is not an array", where));
-  for (const json& b : layout)
-    source.layout.push_back({field<std::string>(b, "name", where + " layout"),
-                             field<size_t>(b, "offset", where + " layout"),
-                             field<size_t>(b, "size", where + " layout")});
-  const json options = field<json>(j, "options", where);
-  if (options.is_null()) return source;
-  const std::string wo = where + " options";
-  FeatureOptions o;
-  o.views = field<int>(options, "views", wo);
-  o.size = field<int>(options, "size", wo);
-  const auto tree = field<std::string>(options, "tree_features", wo);
-  if (tree != "front" && tree != "light-field")
-    throw FormatError(fmt::format("{}: tree_features '{}' is not 'front' or 'light-field'", wo, tree));
-  o.tree_features = tree == "front" ? TreeFeatures::kFrontRender : TreeFeatures::kLightField;
-  o.texton_training_shapes = field<int>(options, "texton_training_shapes", wo);
-  o.texton_dictionary = field<std::string>(options, "texton_dictionary", wo);
-  const json sc = field<json>(options, "shape_context", wo);
-  const std::string ws = wo + " shape_context";
-  o.shape_context.points = field<int>(sc, "points", ws);
-  o.shape_context.radial_bins = field<int>(sc, "radial_bins", ws);
-  o.shape_context.angular_bins = field<int>(sc, "angular_bins", ws);
-  o.shape_context.inner_radius = field<double>(sc, "inner_radius", ws);
-  o.shape_context.outer_radius = field<double>(sc, "outer_radius", ws);
-  o.shape_context.threshold = field<int>(sc, "threshold", ws);
-  const json t = field<json>(options, "textons", wo);
-  const std::string wt = wo + " textons";
-  o.textons.textons = field<int>(t, "textons", wt);
-  o.textons.seed = field<uint64_t>(t, "seed", wt);
-  o.textons.pixels_per_image = field<int>(t, "pixels_per_image", wt);
-  o.textons.attempts = field<int>(t, "attempts", wt);
-  o.textons.threshold = field<int>(t, "threshold", wt);
-  source.options = o;
-  return source;
-}
-
-RowMatrixF apply(const DenseLayer& layer, const RowMatrixF& x) {
-  RowMatrixF y = (x * layer.weight.transpose()).rowwise() + layer.bias.transpose();
-  if (layer.activation == Activation::kTanh) y = y.array().tanh();
-  return y;
 }
 
 }  // namespace
@@ -286,7 +193,7 @@ void Bundle::validate() const {
   if (!all_finite(latent_min) || !all_finite(latent_max) || (latent_min.array() > latent_max.array()).any())
     throw ValidationError("bundle: latent box has NaN or min > max");
   try {
-    feature_source.validate(model, a.feature_dim);
+    feature_source.validate(model, static_cast<size_t>(a.feature_dim));
   } catch (const ValidationError& e) {
     throw ValidationError(fmt::format("bundle: {}", e.what()));
   }
@@ -365,69 +272,71 @@ Bundle read_bundle(const std::string& dir) {
   if (!std::filesystem::is_directory(dir)) throw IoError(fmt::format("bundle '{}' is not a directory", dir));
   const json m = parse_json(read_file(manifest_path), manifest_path);
   const std::string& w = manifest_path;
-  if (const auto format = field<std::string>(m, "format", w); format != kFormatName)
+  if (const auto format = json_field<std::string>(m, "format", w); format != kFormatName)
     throw FormatError(
         fmt::format("{}: field 'format' is '{}', not '{}'{}", w, format, kFormatName,
                     format == "procspace-dataset" ? " (this is a dataset, not a trained bundle)" : ""));
-  const int version = field<int>(m, "version", w);
+  const int version = json_field<int>(m, "version", w);
   if (version != 1 && version != kBundleVersion)
     throw FormatError(
         fmt::format("{}: version {} is not supported (expected 1 or {})", w, version, kBundleVersion));
 
   Bundle b;
-  b.model = field<std::string>(m, "model", w);
-  b.spec_hash = field<std::string>(m, "spec_hash", w);
-  const json arch = field<json>(m, "architecture", w);
+  b.model = json_field<std::string>(m, "model", w);
+  b.spec_hash = json_field<std::string>(m, "spec_hash", w);
+  const json arch = json_field<json>(m, "architecture", w);
   const std::string wa = w + " architecture";
-  b.architecture = {field<int>(arch, "param_dim", wa), field<int>(arch, "feature_dim", wa),
-                    field<int>(arch, "h1", wa), field<int>(arch, "h2", wa), field<int>(arch, "code", wa)};
+  b.architecture = {json_field<int>(arch, "param_dim", wa), json_field<int>(arch, "feature_dim", wa),
+                    json_field<int>(arch, "h1", wa), json_field<int>(arch, "h2", wa),
+                    json_field<int>(arch, "code", wa)};
   try {
-    b.inputs = parse_input_mode(field<std::string>(m, "inputs", w));
-    b.denoise = parse_denoise_mode(field<std::string>(m, "denoise", w));
+    b.inputs = parse_input_mode(json_field<std::string>(m, "inputs", w));
+    b.denoise = parse_denoise_mode(json_field<std::string>(m, "denoise", w));
   } catch (const FormatError&) {
     throw;
   } catch (const Error& e) {
     throw FormatError(fmt::format("{}: {}", w, e.what()));
   }
-  b.noise_fraction = field<double>(m, "noise_fraction", w);
-  b.c = field<double>(m, "c", w);
-  b.seed = field<uint64_t>(m, "seed", w);
-  const json norm = field<json>(m, "normalization", w);
+  b.noise_fraction = json_field<double>(m, "noise_fraction", w);
+  b.c = json_field<double>(m, "c", w);
+  b.seed = json_field<uint64_t>(m, "seed", w);
+  const json norm = json_field<json>(m, "normalization", w);
   b.input_mean = vector_field(norm, "mean", w + " normalization");
   b.input_scale = vector_field(norm, "scale", w + " normalization");
-  const json box = field<json>(m, "latent_box", w);
+  const json box = json_field<json>(m, "latent_box", w);
   b.latent_min = vector_field(box, "min", w + " latent_box");
   b.latent_max = vector_field(box, "max", w + " latent_box");
-  for (const json& h : field<json>(m, "history", w))
-    b.history.push_back({field<std::string>(h, "stage", w + " history"),
-                         field<int>(h, "epoch", w + " history"),
-                         field<double>(h, "train_loss", w + " history"),
-                         field<double>(h, "validation_loss", w + " history")});
+  for (const json& h : json_field<json>(m, "history", w))
+    b.history.push_back({json_field<std::string>(h, "stage", w + " history"),
+                         json_field<int>(h, "epoch", w + " history"),
+                         json_field<double>(h, "train_loss", w + " history"),
+                         json_field<double>(h, "validation_loss", w + " history")});
   if (m.contains("c_search"))
-    for (const json& s : field<json>(m, "c_search", w))
-      b.c_search.emplace_back(field<double>(s, "c", w + " c_search"),
-                              field<double>(s, "objective", w + " c_search"));
-  if (version >= 2) b.feature_source = feature_source_from(field<json>(m, "features", w), w + " features");
+    for (const json& s : json_field<json>(m, "c_search", w))
+      b.c_search.emplace_back(json_field<double>(s, "c", w + " c_search"),
+                              json_field<double>(s, "objective", w + " c_search"));
+  if (version >= 2)
+    b.feature_source = feature_source_from_json(json_field<json>(m, "features", w), w + " features");
   b.architecture.validate();
 
-  const json weights = field<json>(m, "weights", w);
+  const json weights = json_field<json>(m, "weights", w);
   const std::string ww = w + " weights";
-  if (field<std::string>(weights, "dtype", ww) != "float32-le" ||
-      field<std::string>(weights, "layout", ww) != "row-major")
+  if (json_field<std::string>(weights, "dtype", ww) != "float32-le" ||
+      json_field<std::string>(weights, "layout", ww) != "row-major")
     throw FormatError(fmt::format("{}: only dtype float32-le, layout row-major are supported", ww));
-  const std::string weights_path = weights_path_in(dir, field<std::string>(weights, "file", ww), ww);
+  const std::string weights_path = weights_path_in(dir, json_field<std::string>(weights, "file", ww), ww);
   const std::string bytes = read_file(weights_path);
-  const auto expected_bytes = field<size_t>(weights, "bytes", ww);
+  const auto expected_bytes = json_field<size_t>(weights, "bytes", ww);
   if (bytes.size() != expected_bytes)
     throw FormatError(fmt::format("{} is {} bytes but the manifest says {} ({})", weights_path, bytes.size(),
                                   expected_bytes,
                                   bytes.size() < expected_bytes ? "truncated" : "extra bytes"));
-  const auto checksum = field<std::string>(weights, "fnv1a64", ww);
+  const auto checksum = json_field<std::string>(weights, "fnv1a64", ww);
   if (fnv1a64(bytes) != checksum && fnv1a64(bytes, kOldFnvOffsetBasis) != checksum)
     throw FormatError(fmt::format("{}: checksum does not match the manifest (damaged file)", weights_path));
 
   const auto slots = tensor_slots(b.architecture);
-  const json tensors = field<json>(weights, "tensors", ww);
+  const json tensors = json_field<json>(weights, "tensors", ww);
   if (!tensors.is_array() || tensors.size() != slots.size())
     throw FormatError(fmt::format("{}: {} tensors listed, expected {}", ww,
                                   tensors.is_array() ? tensors.size() : 0, slots.size()));
@@ -436,10 +345,10 @@ Bundle read_bundle(const std::string& dir) {
   for (size_t k = 0; k < slots.size(); ++k) {
     const TensorSlot& s = slots[k];
     const json& t = tensors[k];
-    if (field<std::string>(t, "name", ww) != s.name)
+    if (json_field<std::string>(t, "name", ww) != s.name)
       throw FormatError(fmt::format("{}: tensor {} is '{}', expected '{}'", ww, k,
-                                    field<std::string>(t, "name", ww), s.name));
-    const json shape_json = field<json>(t, "shape", ww + " " + s.name);
+                                    json_field<std::string>(t, "name", ww), s.name));
+    const json shape_json = json_field<json>(t, "shape", ww + " " + s.name);
     if (!shape_json.is_array())
       throw FormatError(fmt::format("{}: tensor '{}': field 'shape' is not an array", ww, s.name));
     std::vector<int64_t> shape;
@@ -450,7 +359,7 @@ Bundle read_bundle(const std::string& dir) {
     if (shape != expected)
       throw FormatError(fmt::format("{}: tensor '{}' has shape [{}], expected [{}] from the architecture", ww,
                                     s.name, fmt::join(shape, ", "), fmt::join(expected, ", ")));
-    const auto offset = field<size_t>(t, "offset", ww + " " + s.name);
+    const auto offset = json_field<size_t>(t, "offset", ww + " " + s.name);
     const size_t count = static_cast<size_t>(s.rows) * static_cast<size_t>(std::max<Eigen::Index>(s.cols, 1));
     // Compared without offset + size, which can wrap.
     if (offset % sizeof(float) != 0 || offset > bytes.size() ||
@@ -503,110 +412,6 @@ Bundle read_bundle(const std::string& dir, const std::string& expected_spec_hash
     throw FormatError(fmt::format("{}/manifest.json: spec_hash {} does not match the expected {}", dir,
                                   b.spec_hash, expected_spec_hash));
   return b;
-}
-
-FeatureOptions feature_options_for_encode(const Bundle& bundle) {
-  FeatureOptions options;                   // version 1 (no layout): the defaults it assumed
-  options.write_texton_dictionary = false;  // a loader never writes
-  if (bundle.feature_source.options) {
-    options = *bundle.feature_source.options;
-    options.write_texton_dictionary = false;
-  }
-  if (bundle.feature_source.options || bundle.feature_source.layout.empty()) return options;
-  throw Error(fmt::format(
-      "bundle for '{}' stores a feature layout of {} blocks ('{}', ...) but not the feature "
-      "options that give it; its features cannot be recomputed",
-      bundle.model, bundle.feature_source.layout.size(), bundle.feature_source.layout.front().name));
-}
-
-void check_feature_layout(const Bundle& bundle, const std::vector<FeatureBlock>& layout) {
-  const std::vector<FeatureBlock>& stored = bundle.feature_source.layout;
-  if (stored.empty()) {
-    size_t width = 0;
-    for (const FeatureBlock& b : layout) width += b.size;
-    if (width != static_cast<size_t>(bundle.architecture.feature_dim))
-      throw Error(fmt::format("the feature options give {} features, the bundle was trained on {}", width,
-                              bundle.architecture.feature_dim));
-    return;
-  }
-  for (size_t k = 0; k < std::max(stored.size(), layout.size()); ++k) {
-    const auto describe = [](const std::vector<FeatureBlock>& l, size_t i) {
-      return i < l.size() ? fmt::format("'{}' at {} ({} values)", l[i].name, l[i].offset, l[i].size)
-                          : std::string("nothing");
-    };
-    if (k >= stored.size() || k >= layout.size() || stored[k].name != layout[k].name ||
-        stored[k].offset != layout[k].offset || stored[k].size != layout[k].size)
-      throw Error(fmt::format("feature block {} is {}, the bundle was trained with {}", k,
-                              describe(layout, k), describe(stored, k)));
-  }
-}
-
-RowMatrixF decode_params(const Bundle& bundle, const RowMatrixF& latent) {
-  if (latent.cols() != bundle.architecture.code)
-    throw Error(fmt::format("decode: latent points have {} coordinates, the bundle has {}", latent.cols(),
-                            bundle.architecture.code));
-  const int p = bundle.architecture.param_dim;
-  const RowMatrixF h2 = apply(bundle.decoder[0], latent);
-  const RowMatrixF h1 = apply(bundle.decoder[1], h2);
-  const DenseLayer& out = bundle.decoder[2];
-  RowMatrixF y = (h1 * out.weight.topRows(p).transpose()).rowwise() + out.bias.head(p).transpose();
-  y = (y.array().rowwise() * bundle.input_scale.head(p).transpose().array()).rowwise() +
-      bundle.input_mean.head(p).transpose().array();
-  return y.cwiseMax(0.0f).cwiseMin(1.0f);
-}
-
-Eigen::VectorXf decode_params(const Bundle& bundle, const Eigen::VectorXf& latent) {
-  if (latent.size() != bundle.architecture.code)
-    throw Error(fmt::format("decode: latent point has {} coordinates, the bundle has {}", latent.size(),
-                            bundle.architecture.code));
-  const int p = bundle.architecture.param_dim;
-  const DenseLayer& l0 = bundle.decoder[0];
-  const DenseLayer& l1 = bundle.decoder[1];
-  const DenseLayer& l2 = bundle.decoder[2];
-  const Eigen::VectorXf h2 = (l0.weight * latent + l0.bias).array().tanh();
-  const Eigen::VectorXf h1 = (l1.weight * h2 + l1.bias).array().tanh();
-  const Eigen::VectorXf y = l2.weight.topRows(p) * h1 + l2.bias.head(p);
-  return (y.array() * bundle.input_scale.head(p).array() + bundle.input_mean.head(p).array())
-      .cwiseMax(0.0f)
-      .cwiseMin(1.0f);
-}
-
-RowMatrixF standardize_inputs(const Bundle& bundle, const TrainingData& data) {
-  const int p = bundle.architecture.param_dim, f = bundle.architecture.feature_dim;
-  if (data.params.cols() != p || (f > 0 && data.features.cols() != f))
-    throw Error(fmt::format("data has {} params and {} features; the bundle expects {} and {}",
-                            data.params.cols(), data.features.cols(), p, f));
-  RowMatrixF x(data.size(), p + f);
-  x.leftCols(p) = data.params;
-  if (f > 0) x.rightCols(f) = data.features;
-  return (x.rowwise() - bundle.input_mean.transpose()).array().rowwise() /
-         bundle.input_scale.transpose().array();
-}
-
-RowMatrixF reconstruct_standardized(const Bundle& bundle, const RowMatrixF& standardized_inputs) {
-  if (standardized_inputs.cols() != bundle.architecture.input_dim())
-    throw Error(fmt::format("reconstruct: {} input columns, the bundle has {}", standardized_inputs.cols(),
-                            bundle.architecture.input_dim()));
-  RowMatrixF x = standardized_inputs;
-  for (const DenseLayer* l : all_layers(bundle)) x = apply(*l, x);
-  return x;
-}
-
-RowMatrixF encode(const Bundle& bundle, const RowMatrixF& params, const RowMatrixF& features) {
-  const int p = bundle.architecture.param_dim, f = bundle.architecture.feature_dim;
-  TrainingData data{bundle.model,
-                    bundle.spec_hash,
-                    params,
-                    f > 0 ? (features.size() > 0 ? features
-                                                 : RowMatrixF(bundle.input_mean.tail(f).transpose().replicate(
-                                                       params.rows(), 1)))
-                          : RowMatrixF(),
-                    {}};
-  if (params.cols() != p)
-    throw Error(fmt::format("encode: {} params given, the bundle has {}", params.cols(), p));
-  RowMatrixF x = standardize_inputs(bundle, data);
-  for (const DenseLayer& l : bundle.encoder) x = apply(l, x);
-  return x;
 }
 
 }  // namespace procspace::train

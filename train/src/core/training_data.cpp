@@ -10,74 +10,6 @@
 
 namespace procspace::train {
 
-bool same_layout(const std::vector<FeatureBlock>& a, const std::vector<FeatureBlock>& b) {
-  return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](const FeatureBlock& x, const FeatureBlock& y) {
-    return x.name == y.name && x.offset == y.offset && x.size == y.size;
-  });
-}
-
-std::vector<FeatureBlock> expected_feature_layout(const std::string& model, const FeatureOptions& options) {
-  // Mirrors features/src/feature_extractor.cpp (make_feature_extractor); the test compares the two.
-  const auto bins = static_cast<size_t>(options.shape_context.bins());
-  std::vector<FeatureBlock> layout;
-  if (model != "trees" || options.tree_features == TreeFeatures::kLightField) {
-    for (int v = 0; v < options.views; ++v)
-      layout.push_back({fmt::format("view{}.shape_context", v), static_cast<size_t>(v) * bins, bins});
-  } else {
-    layout.push_back({"front.shape_context", 0, bins});
-    layout.push_back({"front.textons", bins, static_cast<size_t>(options.textons.textons)});
-  }
-  return layout;
-}
-
-std::optional<FeatureOptions> infer_feature_options(const std::string& model,
-                                                    const std::vector<FeatureBlock>& layout) {
-  if (layout.empty()) return std::nullopt;
-  FeatureOptions options;
-  const bool front = layout.front().name.rfind("front.", 0) == 0;
-  if (model == "trees")
-    options.tree_features = front ? TreeFeatures::kFrontRender : TreeFeatures::kLightField;
-  if (front) {
-    if (layout.size() != 2) return std::nullopt;
-    options.textons.textons = static_cast<int>(layout[1].size);
-  } else {
-    options.views = static_cast<int>(layout.size());
-  }
-  try {
-    options.validate();
-  } catch (const Error&) {
-    return std::nullopt;
-  }
-  if (!same_layout(expected_feature_layout(model, options), layout)) return std::nullopt;
-  return options;
-}
-
-void FeatureSource::validate(const std::string& model, int feature_dim) const {
-  size_t width = 0;
-  for (const FeatureBlock& b : layout) {
-    if (b.offset != width)
-      throw ValidationError(fmt::format("feature block '{}' starts at {}, expected {} (blocks back to back)",
-                                        b.name, b.offset, width));
-    width += b.size;
-  }
-  if (!layout.empty() && width != static_cast<size_t>(feature_dim))
-    throw ValidationError(
-        fmt::format("feature layout covers {} columns, there are {} features", width, feature_dim));
-  if (!options) return;
-  if (layout.empty()) throw ValidationError("feature options are given without a feature layout");
-  try {
-    options->validate();
-  } catch (const Error& e) {
-    throw ValidationError(fmt::format("feature options: {}", e.what()));
-  }
-  if (!same_layout(expected_feature_layout(model, *options), layout))
-    throw ValidationError(fmt::format(
-        "feature options give {} blocks of {} '{}' features, not the stored layout ({} "
-        "blocks starting with '{}')",
-        expected_feature_layout(model, *options).size(), model,
-        expected_feature_layout(model, *options).front().name, layout.size(), layout.front().name));
-}
-
 void TrainingData::validate() const {
   if (params.rows() == 0 || params.cols() == 0)
     throw ValidationError(fmt::format("training data has {} samples and {} params; both must be > 0",
@@ -95,7 +27,7 @@ void TrainingData::validate() const {
     for (Eigen::Index j = 0; j < features.cols(); ++j)
       if (!std::isfinite(features(i, j)))
         throw ValidationError(fmt::format("features[{}][{}] is {}", i, j, features(i, j)));
-  feature_source.validate(model, static_cast<int>(features.cols()));
+  feature_source.validate(model, static_cast<size_t>(features.cols()));
 }
 
 TrainingData select_rows(const TrainingData& data, const std::vector<Eigen::Index>& rows) {

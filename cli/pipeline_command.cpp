@@ -1,0 +1,270 @@
+// pipeline: sample -> train ours and the baseline -> cv -> eval -> pictures, as resumable stages
+// (train/pipeline.hpp) of the commands that do each step.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+#include "commands.hpp"
+#include "procspace/features/image.hpp"
+#include "procspace/models/atomic_file.hpp"
+#include "procspace/models/error.hpp"
+#include "procspace/models/json_read.hpp"
+#include "procspace/sampling/dataset.hpp"
+#include "procspace/train/pipeline.hpp"
+#include "procspace/train/report.hpp"
+#include "progress.hpp"
+#include "train_commands.hpp"
+
+namespace procspace::cli {
+namespace {
+
+using namespace procspace::train;
+
+struct PipelineArgs {
+  std::string model, out;
+  size_t target = 400, max_iter = 12;  // as procspace sample
+  uint64_t seed = 1;
+  int threads = 2, epochs = 200, search_epochs = 60, folds = 10, cv_epochs = 60, grid_count = 6, tile = 128;
+  int latent_grid = 10, yardstick = 200;  // eval's latent quality
+  std::vector<int> densities{3, 4, 5, 6};
+  std::string prior = "design", rule = "probability";  // the sampler's pool and step (3)
+};
+
+nlohmann::json read_json_file(const std::string& path) {
+  return parse_json(read_file(path), path);
+}
+
+void run_pipeline_command(const PipelineArgs& a) {
+  const CancelScope cancel;
+  const ProceduralModel& m = model(a.model);
+  if (a.folds > static_cast<int>(a.target))
+    throw Error(fmt::format("--folds {} is above --target {}", a.folds, a.target));
+  check_outputs({}, {{"--out", a.out, OutputKind::kFolderInto}});
+  create_output_folder("--out", a.out);
+  const std::filesystem::path dir(a.out);
+  const std::string dataset_dir = (dir / "dataset").string(), bundle_dir = (dir / "bundle").string(),
+                    baseline_dir = (dir / "baseline").string(), cv_json = (dir / "cv.json").string(),
+                    eval_json = (dir / "eval.json").string();
+  const std::string hash = m.spec().hash();
+  auto png = [&](const std::string& name) { return (dir / name).string(); };
+
+  // Stage outputs read by later stages, loaded on first use.
+  std::unique_ptr<TrainingData> data;
+  auto training_data = [&]() -> const TrainingData& {
+    if (!data) data = std::make_unique<TrainingData>(read_training_data(dataset_dir));
+    return *data;
+  };
+  TrainArgs train;
+  train.epochs = a.epochs, train.search_epochs = a.search_epochs, train.threads = 1, train.seed = a.seed;
+  EvalArgs eval;
+  eval.bundle = bundle_dir, eval.baseline = baseline_dir, eval.densities = a.densities, eval.json = eval_json;
+  eval.plot = png("dn.png"), eval.reach_sheet = png("reach.png"), eval.threads = a.threads;
+  eval.grid = a.latent_grid, eval.yardstick = a.yardstick;
+  const std::vector<double> figure10_direction{std::sqrt(.25), std::sqrt(.40), std::sqrt(.35)};
+
+  std::vector<PipelineStage> stages;
+  stages.push_back({"dataset",
+                    fmt::format("model={} spec={} target={} max_iter={} seed={} prior={} rule={}", a.model,
+                                hash, a.target, a.max_iter, a.seed, a.prior, a.rule),
+                    {},
+                    [&] {
+                      const Dataset d = load_dataset(dataset_dir, hash);
+                      if (d.model != a.model || d.rows() != a.target)
+                        throw FormatError(fmt::format("{} holds {} rows of '{}', not {} of '{}'", dataset_dir,
+                                                      d.rows(), d.model, a.target, a.model));
+                    },
+                    [&] {
+                      data.reset();
+                      SampleOptions options;
+                      options.sampler.target = a.target;
+                      options.sampler.seed = a.seed;
+                      options.sampler.max_iterations = a.max_iter;
+                      options.sampler.rule = subsample_rule(a.rule);
+                      options.pool.prior = parse_prior(a.prior);
+                      options.threads = a.threads;
+                      const Dataset d = sample_with_progress(m, options).dataset;
+                      save_dataset(d, dataset_dir);
+                      return fmt::format("{} rows from a pool of {} in {} iterations{}", d.rows(),
+                                         d.pool_size, d.iterations(), d.converged ? "" : " (cap)");
+                    }});
+  auto check_bundle = [&](const std::string& bdir, InputMode inputs) {
+    const Bundle b = read_bundle(bdir, hash);
+    const TrainingData& t = training_data();
+    if (b.inputs != inputs || b.architecture.param_dim != t.params.cols() ||
+        (inputs == InputMode::kParamsAndFeatures && b.architecture.feature_dim != t.features.cols()))
+      throw FormatError(fmt::format("{} does not fit the dataset ({} inputs, {} params, {} features)", bdir,
+                                    to_string(b.inputs), b.architecture.param_dim,
+                                    b.architecture.feature_dim));
+    return b;
+  };
+  stages.push_back({"bundle",
+                    fmt::format("epochs={} search_epochs={} seed={}", a.epochs, a.search_epochs, a.seed),
+                    {"dataset"},
+                    [&] {
+                      check_bundle(bundle_dir, InputMode::kParamsAndFeatures);
+                      read_png(png("loss.png"));
+                    },
+                    [&] {
+                      const Bundle b = train_and_write(training_data(), train, bundle_dir, png("loss.png"),
+                                                       png("c-search.png"));
+                      const ReconstructionErrors e = reconstruction_errors(b, training_data());
+                      return fmt::format("c = {:.3g}; training param MSE {:.3f}, feature MSE {:.3f}", b.c,
+                                         e.param_mse, e.feature_mse);
+                    }});
+  stages.push_back(
+      {"baseline",
+       fmt::format("epochs={} seed={}", a.epochs, a.seed),
+       {"dataset"},
+       [&] {
+         check_bundle(baseline_dir, InputMode::kParams);
+         read_png(png("baseline-loss.png"));
+       },
+       [&] {
+         TrainArgs base = train;
+         base.inputs = "params";
+         const Bundle b = train_and_write(training_data(), base, baseline_dir, png("baseline-loss.png"), "");
+         return fmt::format("training param MSE {:.3f}", reconstruction_errors(b, training_data()).param_mse);
+       }});
+  stages.push_back({"cv",
+                    fmt::format("folds={} epochs={}", a.folds, a.cv_epochs),
+                    {"dataset", "bundle"},
+                    [&] {
+                      const nlohmann::json j = read_json_file(cv_json);
+                      if (j.at("folds").get<int>() != a.folds)
+                        throw FormatError(fmt::format("{} has {} folds, not {}", cv_json,
+                                                      j.at("folds").get<int>(), a.folds));
+                      for (const char* mode : {"features", "params", "both", "none"})
+                        if (!std::isfinite(j.at("normalized").at(mode).get<double>()))
+                          throw FormatError(fmt::format("{}: normalized.{} is not finite", cv_json, mode));
+                    },
+                    [&] {
+                      TrainOptions o = options_from(train);
+                      o.finetune_epochs = a.cv_epochs, o.pretrain_epochs = a.cv_epochs / 2;
+                      o.validation_fraction = 0.0;
+                      o.c = read_bundle(bundle_dir, hash).c;  // the c chosen for our bundle
+                      const CrossValidationResult r = cv_and_write(training_data(), o, a.folds, cv_json);
+                      std::string line;
+                      for (const auto& [mode, v] : r.normalized)
+                        line += fmt::format("{} {:.3f}  ", to_string(mode), v);
+                      return line;
+                    }});
+  stages.push_back({"eval",
+                    fmt::format("densities={} latent_grid={} yardstick={}", fmt::join(a.densities, ","),
+                                eval.grid, eval.yardstick),
+                    {"bundle", "baseline"},
+                    [&] {
+                      const nlohmann::json j = read_json_file(eval_json);
+                      std::vector<int> got;
+                      for (const auto& row : j.at("densities")) got.push_back(row.at("density").get<int>());
+                      if (got != a.densities)
+                        throw FormatError(fmt::format("{}: other densities", eval_json));
+                      if (!j.contains("latent_quality"))
+                        throw FormatError(fmt::format("{}: no latent_quality", eval_json));
+                      read_png(png("dn.png"));
+                      read_png(png("reach.png"));
+                    },
+                    [&] {
+                      const Bundle base = read_bundle(baseline_dir, hash);
+                      const nlohmann::json j = eval_and_write(read_bundle(bundle_dir, hash), &base, eval);
+                      std::string line = "D_N";
+                      for (const auto& row : j.at("densities"))
+                        line += fmt::format(" {:.2f}", row.at("D_N").get<double>());
+                      line += "; at equal variety";
+                      for (const auto& row : j.at("densities"))
+                        line += fmt::format(" {:.2f}", row.at("D_N_relative").get<double>());
+                      return line;
+                    }});
+  stages.push_back({"grids",
+                    fmt::format("count={} tile={}", a.grid_count, a.tile),
+                    {"bundle", "baseline"},
+                    [&] {
+                      read_png(png("grid-slice.png"));
+                      read_png(png("grid-line.png"));
+                    },
+                    [&] {
+                      const Bundle ours = read_bundle(bundle_dir, hash),
+                                   base = read_bundle(baseline_dir, hash);
+                      GridArgs g;
+                      g.count = a.grid_count, g.size = a.tile, g.out = png("grid-slice.png");
+                      grid_and_write(ours, &base, g);
+                      g.count = 2 * a.grid_count, g.out = png("grid-line.png");
+                      g.direction = fmt::format("{},{},{}", figure10_direction[0], figure10_direction[1],
+                                                figure10_direction[2]);
+                      if (ours.architecture.code != 3) g.direction = "1,1";
+                      grid_and_write(ours, &base, g);
+                      return std::string("grid-slice.png, grid-line.png");
+                    }});
+
+  const auto start = std::chrono::steady_clock::now();
+  const PipelineLog log{[](const std::string& line) {
+                          fmt::print("{}\n", line);
+                          std::fflush(stdout);  // stage lines show at once when stdout is a file or a pipe
+                        },
+                        [](const std::string& line) { fmt::print(stderr, "{}\n", line); }};
+  const std::vector<StageReport> reports = run_pipeline(stages, (dir / "pipeline.json").string(), log);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  fmt::print("\npipeline {} -> {} ({} wall)\n", a.model, a.out, format_duration(wall));
+  fmt::print("{:<9} {:<5} {:>9}  {}\n", "stage", "", "time", "result");
+  for (const StageReport& r : reports)
+    fmt::print("{:<9} {:<5} {:>9}  {}\n", r.name, r.ran ? "ran" : "kept", format_duration(r.seconds),
+               r.summary);
+  fmt::print("report: {}\n", write_run_report(a.out));
+}
+
+}  // namespace
+
+void add_pipeline_command(CLI::App& app) {
+  auto pipe = std::make_shared<PipelineArgs>();
+  CLI::App* pipeline = add_command(
+      app, "pipeline", "sample -> train ours and the baseline -> cv -> eval -> pictures, resumable",
+      [pipe] { run_pipeline_command(*pipe); });
+  pipeline->add_option("model", pipe->model, "model name (containers, trees)")->required();
+  pipeline->add_option("--out", pipe->out, "output folder")->required();
+  pipeline->add_option("--target", pipe->target, "samples in the dataset")
+      ->capture_default_str()
+      ->check(whole(8, kMaxSamples));
+  pipeline->add_option("--max-iter", pipe->max_iter, "sampler iteration cap")
+      ->capture_default_str()
+      ->check(whole(1, 1000));
+  pipeline->add_option("--seed", pipe->seed, "master seed")->capture_default_str()->check(seed());
+  pipeline->add_option("--prior", pipe->prior, "sampler pool: design (the model's design prior) or uniform")
+      ->check(CLI::IsMember({"design", "uniform"}))
+      ->capture_default_str();
+  pipeline->add_option("--rule", pipe->rule, "sampler step (3): probability (eq. 1 draws) or energy (eq. 4)")
+      ->check(CLI::IsMember({"energy", "probability"}))
+      ->capture_default_str();
+  pipeline->add_option("--threads", pipe->threads, "feature extraction workers")
+      ->capture_default_str()
+      ->check(whole(1, kMaxThreads));
+  pipeline->add_option("--epochs", pipe->epochs, "fine-tuning epochs (layer-wise: half)")
+      ->capture_default_str()
+      ->check(whole(1, kMaxEpochs));
+  pipeline->add_option("--search-epochs", pipe->search_epochs, "fine-tuning epochs per c candidate")
+      ->capture_default_str()
+      ->check(whole(1, kMaxEpochs));
+  pipeline->add_option("--folds", pipe->folds, "cross-validation folds")
+      ->capture_default_str()
+      ->check(whole(2, 1000));
+  pipeline->add_option("--cv-epochs", pipe->cv_epochs, "fine-tuning epochs per fold")
+      ->capture_default_str()
+      ->check(whole(1, kMaxEpochs));
+  add_densities_option(pipeline, pipe->densities, "eq. 7 grid densities")
+      ->default_str(fmt::format("{}", fmt::join(pipe->densities, ",")));
+  pipeline
+      ->add_option("--latent-grid", pipe->latent_grid, "eval's latent quality: grid points per latent axis")
+      ->capture_default_str()
+      ->check(whole(2, kMaxDensity));
+  pipeline->add_option("--yardstick", pipe->yardstick, "eval's latent quality: uniform shapes in the unit")
+      ->capture_default_str()
+      ->check(whole(2, 100000));
+  pipeline->add_option("--grid-count", pipe->grid_count, "shapes per slice axis (twice as many on the line)")
+      ->capture_default_str()
+      ->check(whole(2, 12));
+  pipeline->add_option("--tile", pipe->tile, "grid tile size in pixels")
+      ->capture_default_str()
+      ->check(whole(32, 512));
+}
+
+}  // namespace procspace::cli

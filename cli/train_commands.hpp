@@ -1,0 +1,52 @@
+// What the autoencoder commands (train, cv, eval, grid) share with `procspace pipeline`, which runs them as
+// stages: their arguments and the functions that do their work and print their lines.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "procspace/train/bundle.hpp"
+#include "procspace/train/evaluation.hpp"
+
+namespace procspace::cli {
+
+struct TrainArgs {
+  std::string dataset, out, c = "auto", denoise = "features", inputs = "params+features";
+  int epochs = 200, pretrain_epochs = -1, search_epochs = 100, code = 3, threads = 1, batch = 32;
+  double noise = 0.25;  // masking noise fraction
+  uint64_t seed = 1;
+};
+
+struct EvalArgs {
+  std::string bundle, baseline, json, plot;
+  std::vector<int> densities{3, 4, 5};
+  int threads = 1;
+  int grid = 10, yardstick = 200;  // latent quality: grid points per axis, uniform shapes in the unit
+  std::string reach_sheet;         // PNG: each preset, its round trip, its nearest grid shape
+};
+
+struct GridArgs {
+  std::string bundle, baseline, out, direction;
+  int count = 0;  // shapes along the line, or per slice axis (0: 8 on a line, 5 per slice axis)
+  int size = 128;
+  std::vector<int> axes{0, 1};
+};
+
+train::TrainOptions options_from(const TrainArgs& a);
+// A --c value other than "auto" (checked by word_or_finite), rounded to float as it always was.
+double c_value(const std::string& text);
+
+// Trains (with the c search for --c auto), writes the bundle to `out`, its loss curve to `loss_png` and the
+// c search plot to `c_search_png`; prints what it did.
+train::Bundle train_and_write(const train::TrainingData& data, const TrainArgs& a, const std::string& out,
+                              const std::string& loss_png, const std::string& c_search_png);
+// Table 1: cross-validation of the four denoising modes, written to `json_path` and printed.
+train::CrossValidationResult cv_and_write(const train::TrainingData& data, const train::TrainOptions& options,
+                                          int folds, const std::string& json_path);
+// eq. 7 against `base` per density (none without a baseline) and the latent quality of both; prints the
+// tables, writes a.json, a.plot and a.reach_sheet where given, and returns the JSON.
+nlohmann::json eval_and_write(const train::Bundle& ours, const train::Bundle* base, const EvalArgs& a);
+// Figures 9-10: shapes along a latent line (a.direction) or over a latent slice, ours beside `base`.
+void grid_and_write(const train::Bundle& ours, const train::Bundle* base, const GridArgs& a);
+
+}  // namespace procspace::cli
