@@ -15,6 +15,8 @@
 #include "procspace/explorer/main_window.hpp"
 #include "procspace/explorer/mesh_view.hpp"
 #include "procspace/explorer/study_window.hpp"
+#include "procspace/models/atomic_file.hpp"
+#include "procspace/models/error.hpp"
 #include "procspace/models/output_check.hpp"
 
 namespace procspace::explorer {
@@ -130,9 +132,10 @@ int runExplorer(QApplication& app) {
     return 2;
   }
   options.landmarksPath = parser.value(landmarks);
-  const QString tabName = parser.value(tab);
-  if (tabName != "navigation" && tabName != "sliders" && tabName != "map") {
-    printError(QString("--tab must be navigation, sliders or map, got '%1'").arg(tabName));
+  const std::optional<study::Interface> shownInterface =
+      study::parse_interface(parser.value(tab).toStdString());
+  if (!shownInterface) {
+    printError(QString("--tab must be navigation, sliders or map, got '%1'").arg(parser.value(tab)));
     return 2;
   }
   const bool batch = parser.isSet(screenshot) || parser.isSet(bench);
@@ -168,9 +171,7 @@ int runExplorer(QApplication& app) {
       if (batch) return 2;
     }
   }
-  window.showInterface(tabName == "map"       ? Interface::Map
-                       : tabName == "sliders" ? Interface::Sliders
-                                              : Interface::Navigation);
+  window.showInterface(*shownInterface);
 
   if (parser.isSet(bench)) {
     int rc = 0;
@@ -194,11 +195,14 @@ int runExplorer(QApplication& app) {
       }
       QApplication::processEvents();
       const QPixmap pixmap = grabWithGlViews(&window);  // the GL views are native windows grab() misses
-      const QString tmp = path + ".tmp.png";  // written then renamed (atomic, like every file we write)
-      if (!pixmap.save(tmp, "PNG") || (QFile::exists(path) && !QFile::remove(path)) ||
-          !QFile::rename(tmp, path)) {
-        QFile::remove(tmp);
-        printError("cannot write the screenshot " + path);
+      try {  // written to a temporary name, then renamed into place
+        write_atomically(path.toStdString(), [&](const std::string& tmp) {
+          if (!pixmap.save(QString::fromStdString(tmp), "PNG"))
+            throw IoError("cannot write the screenshot " + path.toStdString() +
+                          " (Qt could not write the PNG)");
+        });
+      } catch (const Error& e) {
+        printError(QString::fromStdString(e.what()));
         app.exit(2);
         return;
       }

@@ -30,11 +30,11 @@ bool StateCommand::mergeWith(const QUndoCommand* other) {
   return true;
 }
 
-QString moveName(Move move) {
+QString moveName(train::Move move) {
   return QString("%1%2").arg(move.direction > 0 ? '+' : '-').arg(QChar('X' + move.axis));
 }
 
-ExplorerController::ExplorerController(std::shared_ptr<const ModelSpace> space, InteractionLog* log,
+ExplorerController::ExplorerController(std::shared_ptr<const train::ModelSpace> space, InteractionLog* log,
                                        QObject* parent)
     : QObject(parent), space_(std::move(space)), log_(log), navigator_(space_->box()) {
   state_.current = navigator_.current();
@@ -78,7 +78,7 @@ void ExplorerController::push(const QString& text, const QString& pane, Explorer
   logAction(pane, text);
 }
 
-void ExplorerController::move(Move move) {
+void ExplorerController::move(train::Move move) {
   ExplorerState s = state_;
   s.current = navigator_.next(move);
   push(QString("Move %1").arg(moveName(move)), "navigation", std::move(s));
@@ -92,7 +92,7 @@ void ExplorerController::setCurrent(const Eigen::VectorXf& z, const QString& tex
 }
 
 void ExplorerController::setStep(double fraction) {
-  LatentNavigator check = navigator_;
+  train::LatentNavigator check = navigator_;
   check.set_step(fraction);  // throws for a bad step before anything changes
   ExplorerState s = state_;
   s.step = fraction;
@@ -144,7 +144,7 @@ void ExplorerController::jumpToPreset(int index) {
 void ExplorerController::randomize(uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
-  const LatentBox& box = space_->box();
+  const train::LatentBox& box = space_->box();
   Eigen::VectorXf z(box.dimensions());
   for (int i = 0; i < box.dimensions(); ++i) z[i] = box.min[i] + u(rng) * (box.max[i] - box.min[i]);
   setCurrent(z, "Randomize", "navigation");
@@ -175,10 +175,10 @@ void ExplorerController::selectOnMap(const std::vector<double>& unit) {
   push("Select on map", "map", std::move(s));
 }
 
-Reconstruction ExplorerController::slidersToLatent() {
+train::Reconstruction ExplorerController::slidersToLatent() {
   const std::vector<double> unit =
       state_.sliders.empty() ? space_->decode_unit(state_.current) : state_.sliders;
-  Reconstruction r = space_->reconstruct(unit);
+  train::Reconstruction r = space_->reconstruct(unit);
   setCurrent(r.latent, "Sliders to latent", "sliders");
   return r;
 }

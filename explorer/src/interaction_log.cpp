@@ -1,10 +1,5 @@
 #include "procspace/explorer/interaction_log.hpp"
 
-#include <fmt/format.h>
-
-#include <chrono>
-#include <random>
-
 #include "procspace/study/study_db.hpp"
 
 namespace procspace::explorer {
@@ -48,10 +43,7 @@ std::vector<Interaction> InteractionLog::rows() const {
 }
 
 std::string InteractionLog::new_session_id() {
-  std::random_device device;
-  std::mt19937_64 rng((uint64_t(device()) << 32) ^ device() ^
-                      uint64_t(std::chrono::steady_clock::now().time_since_epoch().count()));
-  return fmt::format("{:016x}", rng());
+  return study::random_id(16);
 }
 
 }  // namespace procspace::explorer

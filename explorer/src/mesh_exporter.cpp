@@ -14,7 +14,7 @@ MeshExporter::~MeshExporter() {
   delete thread_;  // its queued completion is dropped with this object
 }
 
-bool MeshExporter::start(std::shared_ptr<const ModelSpace> space, Params raw, const QString& path) {
+bool MeshExporter::start(std::shared_ptr<const train::ModelSpace> space, Params raw, const QString& path) {
   if (thread_ != nullptr || !space) return false;
   thread_ = QThread::create([this, space = std::move(space), raw = std::move(raw), path] {
     QString error;

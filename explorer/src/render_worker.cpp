@@ -36,7 +36,7 @@ QImage render_orbit(Renderer& renderer, const Mesh& mesh, const Orbit& orbit, in
   return frame.copy((fw - width) / 2, (fh - height) / 2, width, height);
 }
 
-RenderWorker::RenderWorker(std::shared_ptr<const ModelSpace> space) : space_(std::move(space)) {
+RenderWorker::RenderWorker(std::shared_ptr<const train::ModelSpace> space) : space_(std::move(space)) {
   qRegisterMetaType<procspace::explorer::RenderResult>();
 }
 
@@ -53,23 +53,18 @@ uint64_t RenderWorker::submit(std::vector<RenderJob> jobs) {
   return generation;
 }
 
-void RenderWorker::setSpace(std::shared_ptr<const ModelSpace> space) {
+void RenderWorker::setSpace(std::shared_ptr<const train::ModelSpace> space) {
   std::lock_guard lock(mutex_);
   ++generation_;
   queue_.clear();
   space_ = std::move(space);
 }
 
-size_t RenderWorker::pending() const {
-  std::lock_guard lock(mutex_);
-  return queue_.size();
-}
-
 void RenderWorker::drain() {
   for (;;) {
     RenderJob job;
     uint64_t generation;
-    std::shared_ptr<const ModelSpace> space;
+    std::shared_ptr<const train::ModelSpace> space;
     bool last;
     {
       std::lock_guard lock(mutex_);
@@ -85,7 +80,7 @@ void RenderWorker::drain() {
   }
 }
 
-RenderWorker::CachedMesh& RenderWorker::meshFor(const Params& raw, const ModelSpace& space) {
+RenderWorker::CachedMesh& RenderWorker::meshFor(const Params& raw, const train::ModelSpace& space) {
   for (auto it = meshes_.begin(); it != meshes_.end(); ++it) {
     if (it->raw == raw) {
       meshes_.splice(meshes_.begin(), meshes_, it);
@@ -98,7 +93,7 @@ RenderWorker::CachedMesh& RenderWorker::meshFor(const Params& raw, const ModelSp
 }
 
 RenderResult RenderWorker::run(const RenderJob& job, uint64_t generation,
-                               const std::shared_ptr<const ModelSpace>& space) {
+                               const std::shared_ptr<const train::ModelSpace>& space) {
   RenderResult r;
   r.id = job.id;
   r.generation = generation;
@@ -127,7 +122,7 @@ RenderResult RenderWorker::run(const RenderJob& job, uint64_t generation,
   return r;
 }
 
-RenderThread::RenderThread(std::shared_ptr<const ModelSpace> space, const QString& name)
+RenderThread::RenderThread(std::shared_ptr<const train::ModelSpace> space, const QString& name)
     : worker_(new RenderWorker(std::move(space))) {
   thread_.setObjectName(name);
   worker_->moveToThread(&thread_);

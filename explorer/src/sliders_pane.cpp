@@ -9,8 +9,9 @@
 #include <QVBoxLayout>
 #include <cmath>
 
-#include "procspace/explorer/model_space.hpp"
 #include "procspace/explorer/widgets.hpp"
+#include "procspace/models/param_groups.hpp"
+#include "procspace/train/model_space.hpp"
 
 namespace procspace::explorer {
 

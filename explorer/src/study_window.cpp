@@ -22,28 +22,16 @@
 
 #include "procspace/explorer/app.hpp"
 #include "procspace/explorer/main_window.hpp"
-#include "procspace/explorer/model_space.hpp"
 #include "procspace/explorer/render_worker.hpp"
 #include "procspace/explorer/study_flow.hpp"
 #include "procspace/models/error.hpp"
 #include "procspace/models/output_check.hpp"
+#include "procspace/train/model_space.hpp"
 
 namespace procspace::explorer {
 namespace {
 
 constexpr int kThumb = 128;
-
-Interface window_interface(study::Interface i) {
-  switch (i) {
-    case study::Interface::kNavigation:
-      return Interface::Navigation;
-    case study::Interface::kMap:
-      return Interface::Map;
-    case study::Interface::kSliders:
-      return Interface::Sliders;
-  }
-  return Interface::Navigation;
-}
 
 QLabel* wrapped(const QString& text) {
   auto* label = new QLabel(text);
@@ -65,7 +53,7 @@ bool message_page(const QString& title, const QString& text, const QString& butt
 }
 
 // The catalog (the paper showed 1,000 random models): a scrollable grid filled as thumbnails render.
-bool catalog_page(const StudyFlow& flow, const std::shared_ptr<const ModelSpace>& space) {
+bool catalog_page(const StudyFlow& flow, const std::shared_ptr<const train::ModelSpace>& space) {
   QDialog dialog;
   dialog.setWindowTitle("Catalog");
   auto* layout = new QVBoxLayout(&dialog);
@@ -108,7 +96,7 @@ bool catalog_page(const StudyFlow& flow, const std::shared_ptr<const ModelSpace>
 // One task: a MainWindow showing only the task's interface, and a panel with the instructions, the
 // target (replicate), the time left and Done. Returns false when the participant closed the window.
 bool task_page(StudyFlow& flow, const QString& db_path, const QString& bundle,
-               const std::shared_ptr<const ModelSpace>& space) {
+               const std::shared_ptr<const train::ModelSpace>& space) {
   WindowOptions options;
   options.logPath = db_path;
   // The design map's landmarks belong to the study (seeded from the presets), not to the user's explorer.
@@ -118,7 +106,7 @@ bool task_page(StudyFlow& flow, const QString& db_path, const QString& bundle,
   const QString error = window.openBundle(bundle, true);
   if (!error.isEmpty()) throw Error(error.toStdString());
   const study::Interface interface = flow.task_interface();
-  window.setStudyMode(window_interface(interface));
+  window.setStudyMode(interface);
   window.setWindowTitle(QString("Application %1").arg(QString::fromStdString(flow.task_label())));
   if (window.controller() && window.controller()->log())
     window.controller()->log()->set_study_context(flow.participant_id(), int(flow.task()));
@@ -250,7 +238,7 @@ bool questionnaire_page(StudyFlow& flow) {
 
 // The participant flow, page by page; a person is at the screen, so errors also show a dialog.
 int run_study_pages(const study::Study& s, StudyFlow& flow, const QString& db_path, const QString& bundle,
-                    const std::shared_ptr<const ModelSpace>& space) {
+                    const std::shared_ptr<const train::ModelSpace>& space) {
   try {
     std::printf("study %s: participant %s (%s), database %s\n", s.name.c_str(), flow.participant_id().c_str(),
                 flow.resumed() ? "resumed" : "new", qPrintable(db_path));
@@ -298,7 +286,7 @@ int run_study(const StudyRunOptions& options) {
   QApplication::setQuitOnLastWindowClosed(false);
   // Until the first page shows, nobody is at the screen to read a dialog: errors are one line, exit 2.
   std::optional<study::Study> s;
-  std::shared_ptr<const ModelSpace> space;
+  std::shared_ptr<const train::ModelSpace> space;
   std::unique_ptr<study::StudyDb> db;
   std::unique_ptr<StudyFlow> flow;
   QString db_path, bundle;
@@ -309,7 +297,7 @@ int run_study(const StudyRunOptions& options) {
     db_path = options.dbPath.isEmpty() ? file.absolutePath() + "/" + file.completeBaseName() + ".sqlite"
                                        : options.dbPath;
     bundle = QString::fromStdString(s->bundle.empty() ? study::resolve_bundle(s->model) : s->bundle);
-    space = ModelSpace::open(bundle.toStdString());
+    space = train::ModelSpace::open(bundle.toStdString());
     if (space->model().name() != s->model)
       throw ValidationError(QString("the study %1 is for model '%2', the bundle %3 is for '%4'")
                                 .arg(options.studyPath, QString::fromStdString(s->model), bundle,

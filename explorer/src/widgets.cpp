@@ -32,7 +32,7 @@ QLabel* thumbLabel(const QString& tip) {
   return l;
 }
 
-QIcon arrowIcon(Move move) {
+QIcon arrowIcon(train::Move move) {
   QPixmap pm(40, 40);
   pm.fill(Qt::transparent);
   QPainter p(&pm);
@@ -52,7 +52,8 @@ QIcon arrowIcon(Move move) {
 
 }  // namespace
 
-ArrowTile::ArrowTile(Move move, const QString& shortcutText, QWidget* parent) : QWidget(parent), move_(move) {
+ArrowTile::ArrowTile(train::Move move, const QString& shortcutText, QWidget* parent)
+    : QWidget(parent), move_(move) {
   button_ = new QToolButton;
   button_->setIcon(arrowIcon(move));
   button_->setIconSize(QSize(40, 40));
@@ -89,10 +90,6 @@ void ArrowTile::setNext(const QImage& image) {
 }
 void ArrowTile::setLast(const QImage& image) {
   last_->setPixmap(thumbPixmap(image));
-}
-void ArrowTile::setThumbnails(const QImage& next, const QImage& last) {
-  setNext(next);
-  setLast(last);
 }
 void ArrowTile::setAtEdge(bool atEdge) {
   button_->setEnabled(!atEdge);
@@ -186,7 +183,7 @@ PositioningPane::PositioningPane(QWidget* parent) : QWidget(parent) {
   setToolTip("The current point in the latent box; drag to rotate the frame");
 }
 
-void PositioningPane::setBox(const LatentBox& box) {
+void PositioningPane::setBox(const train::LatentBox& box) {
   box_ = box;
   update();
 }

@@ -27,7 +27,6 @@ int64_t now_unix() {
 LandmarkSource parse_source(const std::string& s, int64_t id) {
   if (s == "preset") return LandmarkSource::kPreset;
   if (s == "user") return LandmarkSource::kUser;
-  if (s == "transient") return LandmarkSource::kTransient;
   throw FormatError(fmt::format("landmark row {}: unknown source '{}'", id, s));
 }
 
@@ -39,8 +38,6 @@ const char* to_string(LandmarkSource source) {
       return "preset";
     case LandmarkSource::kUser:
       return "user";
-    case LandmarkSource::kTransient:
-      return "transient";
   }
   return "user";
 }

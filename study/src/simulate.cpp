@@ -10,6 +10,8 @@
 #include "procspace/sampling/kde/design_map.hpp"
 #include "procspace/sampling/kde/truncated_normal.hpp"
 #include "procspace/train/bundle.hpp"
+#include "procspace/train/latent_navigator.hpp"
+#include "procspace/train/model_space.hpp"
 
 namespace procspace::study {
 namespace {
@@ -36,7 +38,7 @@ struct Context {
   const Study& study;
   const ProceduralModel& model;
   std::vector<Group> groups;
-  std::unique_ptr<train::Bundle> bundle;              // navigation
+  std::shared_ptr<const train::ModelSpace> space;     // navigation
   std::shared_ptr<const kde::KernelDensity> density;  // map
   const SimulationOptions& options;
 };
@@ -179,48 +181,42 @@ class Participant {
   // Greedy arrow steps: look at the six arrows' "next" and "last" models, click the one that looks closest
   // to the target; when none is closer, halve the step (down to 1/8 of the default); then press Done.
   std::vector<double> navigate(const std::vector<double>& target) {
-    const train::Bundle& b = *c_.bundle;
-    const Eigen::VectorXf extent = b.latent_max - b.latent_min;
-    Eigen::VectorXf z = 0.5f * (b.latent_min + b.latent_max);
-    auto decode = [&](const Eigen::VectorXf& at) {
-      const Eigen::VectorXf p = train::decode_params(b, at).cwiseMax(0.0f).cwiseMin(1.0f);
-      return std::vector<double>(p.data(), p.data() + p.size());
-    };
-    std::vector<double> current = decode(z);
+    const train::ModelSpace& space = *c_.space;
+    train::LatentNavigator navigator(space.box());  // at the box centre, the default step
+    std::vector<double> current = space.decode_unit(navigator.current());
     double seen = look(current, target);
-    double step = 0.1;
     for (int actions = 0; actions < c_.options.max_actions && seen > c_.options.good_enough_rms; ++actions) {
       if (out_of_time()) break;
+      const Eigen::VectorXf z = navigator.current();
       double best = seen;
       Eigen::VectorXf best_z = z;
       std::string best_name;
       for (int axis = 0; axis < z.size(); ++axis)
         for (int dir : {1, -1})
           for (bool last : {false, true}) {  // each arrow shows its next and its last (box edge) model
-            Eigen::VectorXf next = z;
-            next[axis] = last ? (dir > 0 ? b.latent_max[axis] : b.latent_min[axis])
-                              : std::clamp(z[axis] + float(dir * step) * extent[axis], b.latent_min[axis],
-                                           b.latent_max[axis]);
+            const train::Move move{axis, dir};
+            const Eigen::VectorXf next = last ? navigator.last(move) : navigator.next(move);
             if (next[axis] == z[axis]) continue;
-            const double d = look(decode(next), target);
+            const double d = look(space.decode_unit(next), target);
             if (d < best)
               best = d, best_z = next,
               best_name = fmt::format("{} {}{}", last ? "last" : "move", dir > 0 ? '+' : '-',
                                       "xyzw"[std::min(axis, 3)]);
           }
       if (best_name.empty()) {
-        if (step <= 0.1 / 8) break;
-        step /= 2;
+        if (navigator.step() <= train::LatentNavigator::kDefaultStep / 8) break;
+        navigator.set_step(navigator.step() / 2);
         wait(c_.options.time.step_median_s);
         latent_.assign(z.data(), z.data() + z.size());
-        event("navigation", fmt::format("step {:g}", step), latent_, current);
+        event("navigation", fmt::format("step {:g}", navigator.step()), latent_, current);
         continue;
       }
       wait(c_.options.time.arrow_median_s);
-      z = best_z, seen = best, current = decode(z);
-      latent_.assign(z.data(), z.data() + z.size());
+      navigator.set_current(best_z), seen = best, current = space.decode_unit(best_z);
+      latent_.assign(best_z.data(), best_z.data() + best_z.size());
       event("navigation", best_name, latent_, current);
     }
+    const Eigen::VectorXf& z = navigator.current();
     latent_.assign(z.data(), z.data() + z.size());
     return current;
   }
@@ -313,11 +309,11 @@ SimulationSummary simulate_study(StudyDb& db, const Study& study, const std::str
   db.bind(study);
   Context context{study, model(study.model), groups(study), nullptr, nullptr, options};
   if (uses(study, Interface::kNavigation)) {
-    context.bundle =
-        std::make_unique<train::Bundle>(train::read_bundle(bundle_dir, context.model.spec().hash()));
-    if (context.bundle->model != study.model)
+    context.space = std::make_shared<const train::ModelSpace>(
+        train::read_bundle(bundle_dir, context.model.spec().hash()), bundle_dir);
+    if (context.space->bundle().model != study.model)
       throw ValidationError(fmt::format("bundle {} is of model \"{}\", the study's model is \"{}\"",
-                                        bundle_dir, context.bundle->model, study.model));
+                                        bundle_dir, context.space->bundle().model, study.model));
   }
   if (uses(study, Interface::kMap)) {
     std::vector<std::vector<double>> rows;

@@ -87,11 +87,17 @@ int64_t now_ms() {
       .count();
 }
 
-std::string new_participant_id() {
+std::string random_id(int hex_digits) {
+  if (hex_digits < 1 || hex_digits > 16)
+    throw Error(fmt::format("random_id: {} hex digits, not 1 to 16", hex_digits));
   std::random_device device;
   std::mt19937_64 rng((uint64_t(device()) << 32) ^ device() ^
                       uint64_t(std::chrono::steady_clock::now().time_since_epoch().count()));
-  return fmt::format("{:012x}", rng() & 0xffffffffffffULL);
+  return fmt::format("{:0{}x}", rng() >> (64 - 4 * hex_digits), hex_digits);
+}
+
+std::string new_participant_id() {
+  return random_id(12);
 }
 
 namespace {

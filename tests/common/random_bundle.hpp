@@ -3,7 +3,9 @@
 #pragma once
 #include <cmath>
 #include <random>
+#include <string>
 
+#include "procspace/models/procedural_model.hpp"
 #include "procspace/train/bundle.hpp"
 
 namespace procspace::testing {
@@ -30,6 +32,25 @@ inline void fill_random_weights(train::Bundle& b, uint64_t seed) {
   b.latent_max = Eigen::VectorXf::Constant(a.code, 0.8f);
   b.history.push_back({"finetune", 1, 1.0, -1.0});
   b.validate();
+}
+
+// A small untrained bundle for the Containers model (random weights, params-only inputs), so explorer and
+// train tests need no training run; write_test_bundle writes it to a folder.
+inline train::Bundle make_test_bundle(uint64_t seed = 7) {
+  const ParamSpec& spec = model("containers").spec();
+  train::Bundle b;
+  b.model = "containers";
+  b.spec_hash = spec.hash();
+  b.inputs = train::InputMode::kParams;
+  b.denoise = train::DenoiseMode::kNone;
+  b.architecture = train::Architecture::from_input(int(spec.size()), 0, 3);
+  fill_random_weights(b, seed);
+  return b;
+}
+
+inline std::string write_test_bundle(const std::string& dir, uint64_t seed = 7) {
+  train::write_bundle(make_test_bundle(seed), dir);
+  return dir;
 }
 
 }  // namespace procspace::testing

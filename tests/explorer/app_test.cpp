@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "cli/cli_test_support.hpp"
+#include "common/random_bundle.hpp"
 #include "procspace/study/study.hpp"
-#include "test_bundle.hpp"
 
 namespace procspace::explorer {
 namespace {
@@ -34,7 +34,7 @@ class ExplorerApp : public ::testing::Test {
     dir_ = fs::path(PROCSPACE_BINARY_DIR) / "test_out" / ("explorer_app_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    bundle_ = testing::write_test_bundle((dir_ / "bundle").string());
+    bundle_ = procspace::testing::write_test_bundle((dir_ / "bundle").string());
   }
   void TearDown() override {
     if (!dir_.empty()) fs::remove_all(dir_);

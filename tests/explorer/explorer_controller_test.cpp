@@ -2,14 +2,13 @@
 
 #include <gtest/gtest.h>
 
-#include "test_vectors.hpp"
+#include "common/test_vectors.hpp"
 
 #include <algorithm>
 #include <filesystem>
 
-#include "procspace/models/atomic_file.hpp"
+#include "common/random_bundle.hpp"
 #include "procspace/models/error.hpp"
-#include "test_bundle.hpp"
 
 namespace procspace::explorer {
 namespace {
@@ -20,9 +19,9 @@ std::string out_dir(const std::string& name) {
   return dir;
 }
 
-std::shared_ptr<const ModelSpace> test_space() {
-  static const std::shared_ptr<const ModelSpace> space =
-      std::make_shared<const ModelSpace>(testing::make_test_bundle(), "test-bundle");
+std::shared_ptr<const train::ModelSpace> test_space() {
+  static const std::shared_ptr<const train::ModelSpace> space =
+      std::make_shared<const train::ModelSpace>(procspace::testing::make_test_bundle(), "test-bundle");
   return space;
 }
 
@@ -118,10 +117,10 @@ TEST(ExplorerController, ChoosingAPresetJumpsToItsEncodedPoint) {
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
   InteractionLog log(path, "s1");
   // The test bundle, and the same with a box so small that every preset's code is clamped.
-  train::Bundle narrow = testing::make_test_bundle();
+  train::Bundle narrow = procspace::testing::make_test_bundle();
   narrow.latent_min.setConstant(-0.01f);
   narrow.latent_max.setConstant(0.01f);
-  for (const auto& space : {test_space(), std::make_shared<const ModelSpace>(narrow, "narrow")}) {
+  for (const auto& space : {test_space(), std::make_shared<const train::ModelSpace>(narrow, "narrow")}) {
     ExplorerController c(space, &log);
     const auto& presets = space->model().presets();
     ASSERT_GE(presets.size(), 2u);
@@ -169,51 +168,6 @@ TEST(ExplorerController, ResetStateValidatesAndClearsUndo) {
   EXPECT_TRUE(c.state() == s);
   s.current = Eigen::VectorXf::Zero(2);
   EXPECT_THROW(c.resetState(s), ValidationError);
-}
-
-TEST(ModelSpace, DecodeEncodeAndReconstruction) {
-  const auto space = test_space();
-  const Eigen::VectorXf z = space->box().center();
-  const std::vector<double> unit = space->decode_unit(z);
-  ASSERT_EQ(unit.size(), space->spec().size());
-  for (double u : unit) {
-    EXPECT_GE(u, 0.0);
-    EXPECT_LE(u, 1.0);
-  }
-  EXPECT_NO_THROW(space->spec().validate(space->decode(z)));
-  const Reconstruction r = space->reconstruct(unit);
-  EXPECT_TRUE(space->box().contains(r.latent));
-  EXPECT_GE(r.rms, 0.0);
-  EXPECT_GE(r.max_abs, r.rms - 1e-12);
-  EXPECT_FALSE(r.worst_param.empty());
-  EXPECT_FALSE(space->generate(space->decode(z)).empty());
-}
-
-TEST(ModelSpace, GroupsFollowTheDottedPrefix) {
-  const auto groups = group_params(test_space()->spec());
-  size_t total = 0;
-  for (const ParamGroup& g : groups) {
-    total += g.indices.size();
-    for (size_t i : g.indices) EXPECT_EQ(test_space()->spec()[i].name.rfind(g.name + ".", 0), 0u);
-  }
-  EXPECT_EQ(total, test_space()->spec().size());
-  EXPECT_GT(groups.size(), 1u);
-}
-
-TEST(ModelSpace, MismatchedOrDamagedBundlesSayWhatIsWrong) {
-  train::Bundle b = testing::make_test_bundle();
-  b.spec_hash = "0123456789abcdef";
-  try {
-    ModelSpace(b, "stale");
-    FAIL();
-  } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("retrain"), std::string::npos) << e.what();
-  }
-  const std::string dir = out_dir("damaged_bundle");
-  testing::write_test_bundle(dir);
-  write_file_atomically(dir + "/weights.bin", "short");
-  EXPECT_THROW(ModelSpace::open(dir), Error);
-  EXPECT_THROW(ModelSpace::open(out_dir("missing_bundle")), Error);
 }
 
 }  // namespace

@@ -10,8 +10,8 @@
 #include <QTabWidget>
 #include <filesystem>
 
+#include "common/random_bundle.hpp"
 #include "qt_app.hpp"
-#include "test_bundle.hpp"
 
 namespace procspace::explorer {
 namespace {
@@ -20,7 +20,7 @@ std::string bundle_dir() {
   static const std::string dir = [] {
     const std::string d = std::string(PROCSPACE_BINARY_DIR) + "/test_out/explorer_main_window/bundle";
     std::filesystem::create_directories(d);
-    return testing::write_test_bundle(d);
+    return procspace::testing::write_test_bundle(d);
   }();
   return dir;
 }
@@ -40,7 +40,8 @@ QAction* action(MainWindow& window, const QString& text) {
 
 TEST(MainWindowStudy, StudyModeShowsOnlyTheChosenInterface) {
   testing::qt_app();
-  for (Interface only : {Interface::Navigation, Interface::Sliders, Interface::Map}) {
+  for (study::Interface only :
+       {study::Interface::kNavigation, study::Interface::kSliders, study::Interface::kMap}) {
     MainWindow window(test_options());
     ASSERT_TRUE(window.openBundle(QString::fromStdString(bundle_dir()), true).isEmpty());
     window.setStudyMode(only);
@@ -88,7 +89,7 @@ TEST(MainWindowStudy, CurrentParamsFollowTheModelAndSignalChanges) {
   c->undoStack()->undo();
   EXPECT_EQ(changed, before + 2);
 
-  window.setStudyMode(Interface::Sliders);
+  window.setStudyMode(study::Interface::kSliders);
   std::vector<double> unit = c->state().sliders;
   ASSERT_EQ(unit.size(), c->space().spec().size());
   unit[0] = unit[0] > 0.5 ? 0.1 : 0.9;
@@ -114,7 +115,7 @@ TEST(MainWindowPresets, TheListHoldsThePresetsAndChoosingOneJumpsThere) {
   EXPECT_EQ(presets->currentText(), name);
   EXPECT_EQ(c->state().current, c->space().encode_shape(c->space().model().preset(list.back().name)));
   EXPECT_FALSE(window.choosePreset("no such preset").isEmpty());
-  window.setStudyMode(Interface::Navigation);
+  window.setStudyMode(study::Interface::kNavigation);
   EXPECT_FALSE(presets->isVisibleTo(&window)) << "a study task must not offer the presets";
 }
 

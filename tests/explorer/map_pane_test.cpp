@@ -12,16 +12,17 @@
 #include <nlohmann/json.hpp>
 
 #include "../cli/cli_test_support.hpp"
+#include "common/random_bundle.hpp"
 #include "procspace/explorer/explorer_controller.hpp"
 #include "procspace/sampling/kde/landmark_store.hpp"
 #include "qt_app.hpp"
-#include "test_bundle.hpp"
 
 namespace procspace::explorer {
 namespace {
 
 TEST(MapPane, ClickSelectsUndoably) {
-  auto space = std::make_shared<const ModelSpace>(testing::make_test_bundle(), "test-bundle");
+  auto space =
+      std::make_shared<const train::ModelSpace>(procspace::testing::make_test_bundle(), "test-bundle");
   const std::string db = std::string(PROCSPACE_BINARY_DIR) + "/test_out/explorer_map/landmarks.sqlite";
   std::filesystem::create_directories(std::filesystem::path(db).parent_path());
   std::filesystem::remove(db);
@@ -137,7 +138,7 @@ TEST(MapPane, LayoutMovesAreStoredUndoableAndLogged) {
   send(QEvent::MouseButtonRelease, end, Qt::NoButton);
   EXPECT_LT((pane.model()->map().landmarks()[dragged].position - target).norm(), 1e-9);
   EXPECT_LT((store.layout(containers).at(pane.model()->store_id(dragged)) - target).norm(), 1e-9);
-  EXPECT_EQ(log.size(), 4);  // the move, its undo and redo, the drag
+  EXPECT_EQ(log.size(), 4);      // the move, its undo and redo, the drag
   pane.setLayoutStore(nullptr);  // a study participant: no layout edits
   pane.moveLandmark(2, from);
   EXPECT_EQ(pane.model()->map().landmarks()[2].position, to);

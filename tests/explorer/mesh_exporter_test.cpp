@@ -8,9 +8,9 @@
 #include <QTimer>
 #include <filesystem>
 
+#include "common/random_bundle.hpp"
 #include "procspace/models/mesh_io.hpp"
 #include "qt_app.hpp"
-#include "test_bundle.hpp"
 
 namespace procspace::explorer {
 namespace {
@@ -21,7 +21,8 @@ struct Outcome {
   qint64 triangles = 0;
 };
 
-Outcome run_export(const std::shared_ptr<const ModelSpace>& space, const Params& raw, const QString& path) {
+Outcome run_export(const std::shared_ptr<const train::ModelSpace>& space, const Params& raw,
+                   const QString& path) {
   testing::qt_app();
   MeshExporter exporter;
   Outcome out;
@@ -44,7 +45,8 @@ Outcome run_export(const std::shared_ptr<const ModelSpace>& space, const Params&
 }
 
 TEST(MeshExporter, WritesAFileThatReadsBackAsTheModelsMesh) {
-  auto space = std::make_shared<const ModelSpace>(testing::make_test_bundle(), "test-bundle");
+  auto space =
+      std::make_shared<const train::ModelSpace>(procspace::testing::make_test_bundle(), "test-bundle");
   const std::string dir = std::string(PROCSPACE_BINARY_DIR) + "/test_out/explorer_export";
   std::filesystem::create_directories(dir);
   const Params raw = space->decode(Eigen::VectorXf::Zero(space->dimensions()));
@@ -63,7 +65,8 @@ TEST(MeshExporter, WritesAFileThatReadsBackAsTheModelsMesh) {
 }
 
 TEST(MeshExporter, FailureComesBackAsAMessage) {
-  auto space = std::make_shared<const ModelSpace>(testing::make_test_bundle(), "test-bundle");
+  auto space =
+      std::make_shared<const train::ModelSpace>(procspace::testing::make_test_bundle(), "test-bundle");
   const Params raw = space->decode(Eigen::VectorXf::Zero(space->dimensions()));
   const std::string path = std::string(PROCSPACE_BINARY_DIR) + "/test_out/explorer_export/no/such/dir/m.ply";
   const Outcome out = run_export(space, raw, QString::fromStdString(path));

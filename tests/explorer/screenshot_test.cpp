@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "test_bundle.hpp"
+#include "common/random_bundle.hpp"
 
 namespace procspace::explorer {
 namespace {
@@ -46,7 +46,7 @@ double coloured_fraction(const QImage& image, const QRect& region) {
 TEST(ExplorerScreenshot, WindowShowsARenderedModel) {
   require_display();
   const std::string dir = out_dir();
-  const std::string bundle = testing::write_test_bundle(dir + "/bundle");
+  const std::string bundle = procspace::testing::write_test_bundle(dir + "/bundle");
   const std::string png = dir + "/window.png";
   std::filesystem::remove(png);
   ASSERT_EQ(run(bundle + " --screenshot " + png + " --size 1200x800 --log " + dir +
@@ -67,7 +67,7 @@ TEST(ExplorerScreenshot, MapTabShowsIconsAndAModel) {
   require_display();
   const std::string dir = out_dir() + "/map";
   std::filesystem::create_directories(dir);
-  const std::string bundle = testing::write_test_bundle(dir + "/bundle");
+  const std::string bundle = procspace::testing::write_test_bundle(dir + "/bundle");
   const std::string png = dir + "/map.png";
   std::filesystem::remove(png);
   std::filesystem::remove(dir + "/landmarks.sqlite");
@@ -86,7 +86,7 @@ TEST(ExplorerScreenshot, MapTabShowsIconsAndAModel) {
 TEST(ExplorerScreenshot, DamagedBundleFailsWithAMessage) {
   require_display();
   const std::string dir = out_dir() + "/damaged";
-  testing::write_test_bundle(dir);
+  procspace::testing::write_test_bundle(dir);
   std::filesystem::resize_file(dir + "/weights.bin", 10);
   const std::string err = out_dir() + "/damaged.txt";
   EXPECT_EQ(run(dir + " --no-log --landmarks " + out_dir() + "/landmarks.sqlite --screenshot " + out_dir() +

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_vectors.hpp"
+#include "common/test_vectors.hpp"
 
 #include <filesystem>
 #include <nlohmann/json.hpp>

@@ -12,9 +12,9 @@
 #include <QTimer>
 #include <filesystem>
 
+#include "common/random_bundle.hpp"
 #include "procspace/study/study_db.hpp"
 #include "qt_app.hpp"
-#include "test_bundle.hpp"
 
 namespace procspace::explorer {
 namespace {
@@ -52,7 +52,7 @@ TEST(StudyWindow, AParticipantClicksThroughTheWholeStudy) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir + "/bundle");
   study::Study s = study::default_study("containers");
-  s.bundle = testing::write_test_bundle(dir + "/bundle");
+  s.bundle = procspace::testing::write_test_bundle(dir + "/bundle");
   s.catalog_count = 4;
   s.questionnaire.items.resize(2);
   study::write_study(s, dir + "/study.json");

@@ -63,7 +63,7 @@ Dataset small_dataset() {
   return d;
 }
 
-// A small untrained params-only bundle (as tests/explorer/test_bundle.hpp), code size 2.
+// A small untrained params-only bundle (as tests/common/random_bundle.hpp), code size 2.
 train::Bundle small_bundle(const std::string& model_name) {
   const ParamSpec& spec = model(model_name).spec();
   train::Bundle b;

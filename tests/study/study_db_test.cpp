@@ -166,5 +166,17 @@ TEST_F(StudyDbFiles, ExportChecksTheRowsToo) {
   EXPECT_FALSE(fs::exists(path + ".csv"));
 }
 
+TEST(RandomId, HexDigitsOfTheAskedLengthAndFresh) {
+  for (int n : {1, 12, 16}) {
+    const std::string id = random_id(n);
+    EXPECT_EQ(id.size(), size_t(n));
+    EXPECT_EQ(id.find_first_not_of("0123456789abcdef"), std::string::npos) << id;
+  }
+  EXPECT_NE(random_id(16), random_id(16));
+  EXPECT_EQ(new_participant_id().size(), 12u);
+  EXPECT_THROW(random_id(0), Error);
+  EXPECT_THROW(random_id(17), Error);
+}
+
 }  // namespace
 }  // namespace procspace::study

@@ -8,11 +8,11 @@
 #include <QUndoStack>
 #include <memory>
 
-#include "procspace/explorer/barycentric.hpp"
 #include "procspace/explorer/interaction_log.hpp"
-#include "procspace/explorer/latent_navigator.hpp"
-#include "procspace/explorer/model_space.hpp"
 #include "procspace/explorer/session.hpp"
+#include "procspace/models/barycentric.hpp"
+#include "procspace/train/latent_navigator.hpp"
+#include "procspace/train/model_space.hpp"
 
 namespace procspace::explorer {
 
@@ -40,19 +40,19 @@ class ExplorerController : public QObject {
   Q_OBJECT
  public:
   // `log` may be null (no logging); it must outlive the controller.
-  ExplorerController(std::shared_ptr<const ModelSpace> space, InteractionLog* log, QObject* parent = nullptr);
+  ExplorerController(std::shared_ptr<const train::ModelSpace> space, InteractionLog* log,
+                     QObject* parent = nullptr);
 
-  const ModelSpace& space() const { return *space_; }
-  std::shared_ptr<const ModelSpace> sharedSpace() const { return space_; }
+  const train::ModelSpace& space() const { return *space_; }
   const ExplorerState& state() const { return state_; }
-  const LatentNavigator& navigator() const { return navigator_; }
+  const train::LatentNavigator& navigator() const { return navigator_; }
   QUndoStack* undoStack() { return &undo_; }
   InteractionLog* log() const { return log_; }
 
   // A key for mergeable commands: call once at the start of a drag or slider gesture.
   uint64_t beginGesture() { return ++gesture_; }
 
-  void move(Move move);  // one arrow press
+  void move(train::Move move);  // one arrow press
   void setCurrent(const Eigen::VectorXf& z, const QString& text, const QString& pane, uint64_t merge_key = 0);
   void setStep(double fraction);
   void saveCurrent(const QString& name);
@@ -69,7 +69,7 @@ class ExplorerController : public QObject {
   // The design map: selects the model at normalized params `unit` (an icon or M(cursor)), undoable.
   void selectOnMap(const std::vector<double>& unit);
   // Sliders -> latent navigation: encodes the slider params to the nearest latent point (undoable).
-  Reconstruction slidersToLatent();
+  train::Reconstruction slidersToLatent();
 
   // Replaces the whole state without an undo entry (opening a session) and clears the undo stack.
   void resetState(const ExplorerState& state);
@@ -84,14 +84,14 @@ class ExplorerController : public QObject {
 
  private:
   void push(const QString& text, const QString& pane, ExplorerState after, uint64_t merge_key = 0);
-  std::shared_ptr<const ModelSpace> space_;
+  std::shared_ptr<const train::ModelSpace> space_;
   InteractionLog* log_;
-  LatentNavigator navigator_;
+  train::LatentNavigator navigator_;
   ExplorerState state_;
   QUndoStack undo_;
   uint64_t gesture_ = 0;
 };
 
-QString moveName(Move move);  // "+X", "-Z", ...
+QString moveName(train::Move move);  // "+X", "-Z", ...
 
 }  // namespace procspace::explorer

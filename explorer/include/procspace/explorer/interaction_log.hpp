@@ -46,7 +46,7 @@ class InteractionLog {
   // Every row in insertion order (all sessions). Throws IoError / FormatError.
   std::vector<Interaction> rows() const;
 
-  // A fresh random session id (16 hex digits).
+  // A fresh random session id: study::random_id(16).
   static std::string new_session_id();
 
  private:

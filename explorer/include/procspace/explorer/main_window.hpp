@@ -12,7 +12,9 @@
 
 #include "procspace/explorer/explorer_controller.hpp"
 #include "procspace/explorer/render_worker.hpp"
+#include "procspace/explorer/thumbnail_cache.hpp"
 #include "procspace/sampling/kde/landmark_store.hpp"
+#include "procspace/study/study.hpp"
 
 class QDoubleSpinBox;
 class QComboBox;
@@ -30,9 +32,6 @@ class MapPane;
 class MeshView;
 class PositioningPane;
 class SlidersPane;
-
-// The three interfaces a participant can be given (Yumer et al. 2015 user study; Talton et al. 2009 map).
-enum class Interface { Navigation, Map, Sliders };
 
 struct WindowOptions {
   QString logPath;        // empty: no interaction log
@@ -65,11 +64,11 @@ class MainWindow : public QMainWindow {
   // User-study mode: shows only `only`'s tab and panes and hides the tab bar, the model switch, randomize,
   // open/recent/export menus and the sliders' way back to the latent view; undo/redo and the view stay.
   // One-way for the window's life.
-  void setStudyMode(Interface only);
+  void setStudyMode(study::Interface only);
   bool inStudyMode() const { return studyMode_; }
   // The interface whose tab is shown; showInterface switches to it (refused in study mode).
-  Interface currentInterface() const;
-  void showInterface(Interface which);
+  study::Interface currentInterface() const;
+  void showInterface(study::Interface which);
   // The raw params of the model now selected in the shown interface (a map hover preview is not a
   // selection). Throws Error when no bundle is open.
   Params currentParams() const;
@@ -113,12 +112,11 @@ class MainWindow : public QMainWindow {
   void checkModelChanged();
   void openMap();
   void addLandmark(const Params& raw);  // to the store and, at once, to the map
-  void setSpace(std::shared_ptr<const ModelSpace> space);
-  QString thumbKey(const Eigen::VectorXf& z) const;
+  void setSpace(std::shared_ptr<const train::ModelSpace> space);
 
   WindowOptions options_;
   std::unique_ptr<InteractionLog> log_;
-  std::shared_ptr<const ModelSpace> space_;
+  std::shared_ptr<const train::ModelSpace> space_;
   std::unique_ptr<ExplorerController> controller_;
   std::unique_ptr<RenderThread> mainThread_;
   // Thumbnails are split over these workers (Trees generation is CPU-bound: one worker left a core idle).
@@ -168,9 +166,8 @@ class MainWindow : public QMainWindow {
   int previousTab_ = 0;
   uint64_t dragKey_ = 0;
   uint64_t sliderKey_ = 0;
-  QHash<int, QString> thumbTargets_;   // job id -> cache key of the newest batch
-  QHash<QString, QImage> thumbCache_;  // cache key -> thumbnail
-  QStringList thumbCacheOrder_;
+  QHash<int, QString> thumbTargets_;  // job id -> cache key of the newest batch
+  ThumbnailCache thumbnails_;
   QString lastSavedSessionPath_;
   std::vector<SavedModel> shownSaved_;  // what the gallery and interpolation pane show
 };

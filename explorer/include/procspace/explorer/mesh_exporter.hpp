@@ -7,7 +7,7 @@
 #include <QThread>
 #include <memory>
 
-#include "procspace/explorer/model_space.hpp"
+#include "procspace/train/model_space.hpp"
 
 namespace procspace::explorer {
 
@@ -18,7 +18,7 @@ class MeshExporter : public QObject {
   ~MeshExporter() override;  // waits for a running export to finish
 
   // Starts writing raw's mesh to path. Returns false (and starts nothing) while another export runs.
-  bool start(std::shared_ptr<const ModelSpace> space, Params raw, const QString& path);
+  bool start(std::shared_ptr<const train::ModelSpace> space, Params raw, const QString& path);
   bool busy() const { return thread_ != nullptr; }
 
  signals:

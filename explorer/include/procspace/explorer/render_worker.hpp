@@ -13,8 +13,8 @@
 #include <memory>
 #include <mutex>
 
-#include "procspace/explorer/model_space.hpp"
 #include "procspace/explorer/view_mesh.hpp"
+#include "procspace/train/model_space.hpp"
 
 namespace procspace {
 class Renderer;
@@ -56,14 +56,12 @@ struct RenderResult {
 class RenderWorker : public QObject {
   Q_OBJECT
  public:
-  explicit RenderWorker(std::shared_ptr<const ModelSpace> space);
+  explicit RenderWorker(std::shared_ptr<const train::ModelSpace> space);
   ~RenderWorker() override;
 
   // Thread safe. Replaces every queued job with `jobs`; returns the batch's generation.
   uint64_t submit(std::vector<RenderJob> jobs);
-  void setSpace(std::shared_ptr<const ModelSpace> space);  // thread safe; cancels queued jobs
-  // Jobs not yet started.
-  size_t pending() const;
+  void setSpace(std::shared_ptr<const train::ModelSpace> space);  // thread safe; cancels queued jobs
 
  signals:
   void ready(const procspace::explorer::RenderResult& result);
@@ -73,18 +71,19 @@ class RenderWorker : public QObject {
   void drain();
 
  private:
-  RenderResult run(const RenderJob& job, uint64_t generation, const std::shared_ptr<const ModelSpace>& space);
+  RenderResult run(const RenderJob& job, uint64_t generation,
+                   const std::shared_ptr<const train::ModelSpace>& space);
   struct CachedMesh {
     Params raw;
     std::shared_ptr<const Mesh> mesh;
     std::shared_ptr<const ViewMesh> packed;  // made on the first meshOnly job
   };
-  CachedMesh& meshFor(const Params& raw, const ModelSpace& space);
+  CachedMesh& meshFor(const Params& raw, const train::ModelSpace& space);
 
   mutable std::mutex mutex_;
   std::deque<RenderJob> queue_;
   uint64_t generation_ = 0;
-  std::shared_ptr<const ModelSpace> space_;
+  std::shared_ptr<const train::ModelSpace> space_;
   std::unique_ptr<Renderer> renderer_;  // created and used on the worker thread only
   std::list<CachedMesh> meshes_;        // small LRU, worker thread only
 };
@@ -92,7 +91,7 @@ class RenderWorker : public QObject {
 // Owns a RenderWorker on its own QThread; stops and joins it on destruction.
 class RenderThread {
  public:
-  explicit RenderThread(std::shared_ptr<const ModelSpace> space, const QString& name);
+  explicit RenderThread(std::shared_ptr<const train::ModelSpace> space, const QString& name);
   ~RenderThread();
   RenderWorker* worker() const { return worker_; }
 

@@ -7,10 +7,10 @@
 #include <QToolButton>
 #include <QWidget>
 
-#include "procspace/explorer/barycentric.hpp"
-#include "procspace/explorer/latent_navigator.hpp"
 #include "procspace/explorer/mesh_view.hpp"
 #include "procspace/explorer/render_worker.hpp"
+#include "procspace/models/barycentric.hpp"
+#include "procspace/train/latent_navigator.hpp"
 
 namespace procspace::explorer {
 
@@ -21,19 +21,18 @@ QColor axisColor(int axis);
 class ArrowTile : public QWidget {
   Q_OBJECT
  public:
-  ArrowTile(Move move, const QString& shortcutText, QWidget* parent = nullptr);
-  Move move() const { return move_; }
-  void setThumbnails(const QImage& next, const QImage& last);
+  ArrowTile(train::Move move, const QString& shortcutText, QWidget* parent = nullptr);
+  train::Move move() const { return move_; }
   void setNext(const QImage& image);
   void setLast(const QImage& image);
   void setAtEdge(bool atEdge);
   static constexpr int kThumbSize = 96;
 
  signals:
-  void pressed(procspace::explorer::Move move);
+  void pressed(procspace::train::Move move);
 
  private:
-  Move move_;
+  train::Move move_;
   QToolButton* button_;
   QLabel* next_;
   QLabel* last_;
@@ -76,7 +75,7 @@ class PositioningPane : public QWidget {
   Q_OBJECT
  public:
   explicit PositioningPane(QWidget* parent = nullptr);
-  void setBox(const LatentBox& box);
+  void setBox(const train::LatentBox& box);
   void setPoint(const Eigen::VectorXf& z);
   QSize sizeHint() const override { return {300, 260}; }
 
@@ -87,7 +86,7 @@ class PositioningPane : public QWidget {
 
  private:
   QPointF project(const Eigen::Vector3d& unitCube) const;
-  LatentBox box_;
+  train::LatentBox box_;
   Eigen::VectorXf point_;
   double yaw_ = -35.0;
   double pitch_ = 20.0;

@@ -130,7 +130,10 @@ void check_rows(const StudyDb& db, const Study& study);
 // questionnaire is left (done when the participant is finished).
 size_t resume_task(const Study& study, const StudyDb& db, const std::string& participant_id);
 
-// A fresh anonymous participant id: 12 random hex digits, not derived from anything personal.
+// hex_digits (1 to 16) random hex digits, seeded from the system's entropy and the clock: the one
+// generator of participant and session ids, never derived from anything personal.
+std::string random_id(int hex_digits);
+// A fresh anonymous participant id: random_id(12).
 std::string new_participant_id();
 // Milliseconds since the Unix epoch.
 int64_t now_ms();

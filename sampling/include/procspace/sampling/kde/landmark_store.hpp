@@ -16,8 +16,8 @@ class SqliteFile;
 
 namespace procspace::kde {
 
-enum class LandmarkSource { kPreset, kUser, kTransient };
-const char* to_string(LandmarkSource source);  // "preset", "user", "transient"
+enum class LandmarkSource { kPreset, kUser };
+const char* to_string(LandmarkSource source);  // "preset", "user"
 
 struct StoredLandmark {
   int64_t id = 0;

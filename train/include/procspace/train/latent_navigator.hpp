@@ -3,7 +3,7 @@
 #pragma once
 #include <Eigen/Core>
 
-namespace procspace::explorer {
+namespace procspace::train {
 
 struct LatentBox {
   Eigen::VectorXf min;  // per latent axis
@@ -49,4 +49,4 @@ class LatentNavigator {
   double step_ = kDefaultStep;
 };
 
-}  // namespace procspace::explorer
+}  // namespace procspace::train

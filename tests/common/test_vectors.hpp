@@ -3,7 +3,7 @@
 #pragma once
 #include <Eigen/Core>
 
-namespace procspace::explorer {
+namespace procspace {
 
 inline Eigen::VectorXf vec3(float x, float y, float z) {
   Eigen::VectorXf v(3);
@@ -11,4 +11,4 @@ inline Eigen::VectorXf vec3(float x, float y, float z) {
   return v;
 }
 
-}  // namespace procspace::explorer
+}  // namespace procspace

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "procspace/explorer/latent_navigator.hpp"
 #include "procspace/models/procedural_model.hpp"
 #include "procspace/train/bundle.hpp"
+#include "procspace/train/latent_navigator.hpp"
 
-namespace procspace::explorer {
+namespace procspace::train {
 
 // How far the model decoded from encode(p) is from p, in normalized parameter units.
 struct Reconstruction {
@@ -22,22 +22,15 @@ struct Reconstruction {
   std::string worst_param;          // the parameter with that difference
 };
 
-// Parameters grouped by their dotted prefix ("body.height" -> "body"), in spec order.
-struct ParamGroup {
-  std::string name;
-  std::vector<size_t> indices;
-};
-std::vector<ParamGroup> group_params(const ParamSpec& spec);
-
 class ModelSpace {
  public:
   // Reads and validates the bundle, finds its registered model and checks that the bundle was trained on
   // this build's spec. Throws IoError / FormatError / ValidationError / ParamError saying what is wrong.
   static std::shared_ptr<const ModelSpace> open(const std::string& bundle_dir);
-  ModelSpace(train::Bundle bundle, std::string bundle_dir);  // same checks as open()
+  ModelSpace(Bundle bundle, std::string bundle_dir);  // same checks as open()
 
   const std::string& bundle_dir() const { return dir_; }
-  const train::Bundle& bundle() const { return bundle_; }
+  const Bundle& bundle() const { return bundle_; }
   const ProceduralModel& model() const { return *model_; }
   const ParamSpec& spec() const { return model_->spec(); }
   const LatentBox& box() const { return box_; }
@@ -53,10 +46,10 @@ class ModelSpace {
   Reconstruction reconstruct(const std::vector<double>& unit) const;
 
  private:
-  train::Bundle bundle_;
+  Bundle bundle_;
   std::string dir_;
   const ProceduralModel* model_ = nullptr;
   LatentBox box_;
 };
 
-}  // namespace procspace::explorer
+}  // namespace procspace::train

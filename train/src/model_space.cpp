@@ -1,4 +1,4 @@
-#include "procspace/explorer/model_space.hpp"
+#include "procspace/train/model_space.hpp"
 
 #include <fmt/format.h>
 
@@ -8,30 +8,13 @@
 #include "procspace/models/error.hpp"
 #include "procspace/train/latent_quality.hpp"
 
-namespace procspace::explorer {
-
-std::vector<ParamGroup> group_params(const ParamSpec& spec) {
-  std::vector<ParamGroup> groups;
-  for (size_t i = 0; i < spec.size(); ++i) {
-    const std::string& name = spec[i].name;
-    const size_t dot = name.find('.');
-    const std::string group = dot == std::string::npos ? std::string("general") : name.substr(0, dot);
-    auto it =
-        std::find_if(groups.begin(), groups.end(), [&](const ParamGroup& g) { return g.name == group; });
-    if (it == groups.end()) {
-      groups.push_back({group, {}});
-      it = groups.end() - 1;
-    }
-    it->indices.push_back(i);
-  }
-  return groups;
-}
+namespace procspace::train {
 
 std::shared_ptr<const ModelSpace> ModelSpace::open(const std::string& bundle_dir) {
-  return std::make_shared<const ModelSpace>(train::read_bundle(bundle_dir), bundle_dir);
+  return std::make_shared<const ModelSpace>(read_bundle(bundle_dir), bundle_dir);
 }
 
-ModelSpace::ModelSpace(train::Bundle bundle, std::string bundle_dir)
+ModelSpace::ModelSpace(Bundle bundle, std::string bundle_dir)
     : bundle_(std::move(bundle)), dir_(std::move(bundle_dir)) {
   bundle_.validate();
   model_ = &procspace::model(bundle_.model);
@@ -49,7 +32,7 @@ ModelSpace::ModelSpace(train::Bundle bundle, std::string bundle_dir)
 }
 
 std::vector<double> ModelSpace::decode_unit(const Eigen::VectorXf& z) const {
-  const Eigen::VectorXf p = train::decode_params(bundle_, z);
+  const Eigen::VectorXf p = decode_params(bundle_, z);
   std::vector<double> unit(static_cast<size_t>(p.size()));
   for (Eigen::Index i = 0; i < p.size(); ++i)
     unit[static_cast<size_t>(i)] = std::clamp(double(p[i]), 0.0, 1.0);
@@ -68,15 +51,15 @@ Eigen::VectorXf ModelSpace::encode_unit(const std::vector<double>& unit) const {
   if (unit.size() != spec().size())
     throw ParamError(fmt::format("encode: {} params given, the '{}' model has {}", unit.size(), bundle_.model,
                                  spec().size()));
-  train::RowMatrixF row(1, static_cast<Eigen::Index>(unit.size()));
+  RowMatrixF row(1, static_cast<Eigen::Index>(unit.size()));
   for (size_t i = 0; i < unit.size(); ++i) row(0, static_cast<Eigen::Index>(i)) = static_cast<float>(unit[i]);
-  const train::RowMatrixF z = train::encode(bundle_, row);
+  const RowMatrixF z = encode(bundle_, row);
   return box_.clamp(z.row(0).transpose());
 }
 
 Eigen::VectorXf ModelSpace::encode_shape(const Params& raw) const {
   spec().validate(raw);
-  const train::RowMatrixF z = train::encode_shapes(bundle_, {raw});
+  const RowMatrixF z = encode_shapes(bundle_, {raw});
   return box_.clamp(z.row(0).transpose());
 }
 
@@ -97,4 +80,4 @@ Reconstruction ModelSpace::reconstruct(const std::vector<double>& unit) const {
   return r;
 }
 
-}  // namespace procspace::explorer
+}  // namespace procspace::train

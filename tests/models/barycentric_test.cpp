@@ -1,15 +1,15 @@
-#include "procspace/explorer/barycentric.hpp"
+#include "procspace/models/barycentric.hpp"
 
 #include <gtest/gtest.h>
 
-#include "test_vectors.hpp"
+#include "common/test_vectors.hpp"
 
 #include <numeric>
 #include <random>
 
 #include "procspace/models/error.hpp"
 
-namespace procspace::explorer {
+namespace procspace {
 namespace {
 
 constexpr double kTol = 1e-9;
@@ -134,4 +134,4 @@ TEST(Blend, WeightedSumOfLatentPoints) {
 }
 
 }  // namespace
-}  // namespace procspace::explorer
+}  // namespace procspace

@@ -1,14 +1,14 @@
-#include "procspace/explorer/latent_navigator.hpp"
+#include "procspace/train/latent_navigator.hpp"
 
 #include <gtest/gtest.h>
 
-#include "test_vectors.hpp"
+#include "common/test_vectors.hpp"
 
 #include <random>
 
 #include "procspace/models/error.hpp"
 
-namespace procspace::explorer {
+namespace procspace::train {
 namespace {
 
 LatentBox test_box() {
@@ -83,4 +83,4 @@ TEST(LatentBox, ValidateNamesTheProblem) {
 }
 
 }  // namespace
-}  // namespace procspace::explorer
+}  // namespace procspace::train

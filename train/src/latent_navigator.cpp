@@ -1,4 +1,4 @@
-#include "procspace/explorer/latent_navigator.hpp"
+#include "procspace/train/latent_navigator.hpp"
 
 #include <fmt/format.h>
 
@@ -6,7 +6,7 @@
 
 #include "procspace/models/error.hpp"
 
-namespace procspace::explorer {
+namespace procspace::train {
 
 Eigen::VectorXf LatentBox::clamp(const Eigen::VectorXf& z) const {
   if (z.size() != min.size())
@@ -76,4 +76,4 @@ bool LatentNavigator::apply(Move move) {
   return changed;
 }
 
-}  // namespace procspace::explorer
+}  // namespace procspace::train

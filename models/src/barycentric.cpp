@@ -1,4 +1,4 @@
-#include "procspace/explorer/barycentric.hpp"
+#include "procspace/models/barycentric.hpp"
 
 #include <fmt/format.h>
 
@@ -9,7 +9,7 @@
 
 #include "procspace/models/error.hpp"
 
-namespace procspace::explorer {
+namespace procspace {
 namespace {
 
 // Signed area of triangle (a, b, c), positive when counter-clockwise.
@@ -161,4 +161,4 @@ Eigen::VectorXf blend(const std::vector<double>& weights, const std::vector<Eige
   return z;
 }
 
-}  // namespace procspace::explorer
+}  // namespace procspace

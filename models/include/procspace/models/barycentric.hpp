@@ -1,10 +1,10 @@
 // Generalized barycentric coordinates on a regular polygon (Meyer, Barr, Lee, Desbrun 2002; Floater 2003):
-// the interpolation pane's weights over N saved models (Yumer et al. 2015, "Shape interpolation").
+// the explorer's interpolation weights over N saved models (Yumer et al. 2015, "Shape interpolation").
 #pragma once
 #include <Eigen/Core>
 #include <vector>
 
-namespace procspace::explorer {
+namespace procspace {
 
 using Polygon = std::vector<Eigen::Vector2d>;  // vertices in counter-clockwise order
 
@@ -32,4 +32,4 @@ std::vector<double> barycentric_coordinates(BarycentricKind kind, const Polygon&
 // sum_i w_i z_i: the blended latent point (the interpolation is linear in the latent space).
 Eigen::VectorXf blend(const std::vector<double>& weights, const std::vector<Eigen::VectorXf>& points);
 
-}  // namespace procspace::explorer
+}  // namespace procspace
