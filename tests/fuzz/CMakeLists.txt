@@ -4,17 +4,15 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "PROCSPACE_FUZZ needs clang (libFuzzer): CC=clang-14 CXX=clang++-14")
 endif()
 
-# The torch-free sources of train, study and the explorer's session file, compiled here: procspace_train
-# depends on the LibTorch plugin and procspace_explorer on Qt, neither of which the parsers need.
+# The torch-free parsers: train's core library (bundle I/O, training data, options), and the study and session
+# files compiled here: procspace_study links the rest of train and procspace_explorer Qt, which they do not need.
 add_library(procspace_fuzz_loaders STATIC
-  ${PROJECT_SOURCE_DIR}/train/src/bundle.cpp ${PROJECT_SOURCE_DIR}/train/src/train_options.cpp
-  ${PROJECT_SOURCE_DIR}/train/src/training_data.cpp ${PROJECT_SOURCE_DIR}/study/src/study.cpp
-  ${PROJECT_SOURCE_DIR}/study/src/study_db.cpp ${PROJECT_SOURCE_DIR}/explorer/src/session.cpp)
+  ${PROJECT_SOURCE_DIR}/study/src/study.cpp ${PROJECT_SOURCE_DIR}/study/src/study_db.cpp
+  ${PROJECT_SOURCE_DIR}/explorer/src/session.cpp)
 target_include_directories(procspace_fuzz_loaders PUBLIC
-  ${PROJECT_SOURCE_DIR}/train/include ${PROJECT_SOURCE_DIR}/study/include ${PROJECT_SOURCE_DIR}/explorer/include
-  PRIVATE ${PROJECT_SOURCE_DIR}/train/src)
-target_link_libraries(procspace_fuzz_loaders PUBLIC procspace::sampling procspace::storage fmt::fmt
-                      nlohmann_json::nlohmann_json)
+  ${PROJECT_SOURCE_DIR}/study/include ${PROJECT_SOURCE_DIR}/explorer/include)
+target_link_libraries(procspace_fuzz_loaders PUBLIC procspace_train_core procspace::sampling procspace::storage
+                      fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(procspace_fuzz_loaders PRIVATE
   PROCSPACE_BUNDLES_DIR="${PROJECT_SOURCE_DIR}/data/bundles")
 
