@@ -113,14 +113,13 @@ void run_eval(const EvalArgs& a) {
 Image render_latent_sheet(const Bundle& b, const RowMatrixF& latent, int size, const std::string& name,
                           const LatentSheetLabels& labels, Renderer& renderer) {
   const ProceduralModel& m = model(b.model);
-  const RowMatrixF unit = decode_params(b, latent);
+  const std::vector<Params> designs = decode_designs(b, latent);
   std::vector<Image> tiles;
   Progress line;
-  for (Eigen::Index i = 0; i < unit.rows(); ++i) {
+  for (size_t i = 0; i < designs.size(); ++i) {
     check_cancel("grid");
-    line.update(fmt::format("grid: rendering {} {}/{}", name, i + 1, unit.rows()));
-    const std::vector<double> u(unit.row(i).data(), unit.row(i).data() + unit.cols());
-    tiles.push_back(renderer.shaded(m.generate(m.spec().denormalize(u)), three_quarter_view(), size, size));
+    line.update(fmt::format("grid: rendering {} {}/{}", name, i + 1, designs.size()));
+    tiles.push_back(renderer.shaded(m.generate(designs[i]), three_quarter_view(), size, size));
   }
   line.finish();
   return compose_latent_sheet(tiles, latent, labels);

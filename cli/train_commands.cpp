@@ -59,10 +59,9 @@ void run_decode(const std::string& bundle_dir, const std::string& latent_text, c
       {{"--out", out, OutputKind::kFile, {".obj", ".ply", ".glb", ".json"}}, material_output("--out", out)});
   const Bundle b = read_bundle(bundle_dir);
   const std::vector<float> z = finite_values(latent_text);
-  const Eigen::VectorXf unit =
-      decode_params(b, Eigen::VectorXf(Eigen::Map<const Eigen::VectorXf>(z.data(), Eigen::Index(z.size()))));
   const ProceduralModel& m = model(b.model);
-  const Params raw = m.spec().denormalize(std::vector<double>(unit.data(), unit.data() + unit.size()));
+  const Params raw =
+      decode_design(b, Eigen::Map<const Eigen::VectorXf>(z.data(), static_cast<Eigen::Index>(z.size())));
   if (std::filesystem::path(out).extension() == ".json")
     write_params_json(m, raw, out);
   else

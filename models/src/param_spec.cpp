@@ -133,6 +133,23 @@ Params ParamSpec::denormalize(const std::vector<double>& unit) const {
   return raw;
 }
 
+Params ParamSpec::whole_parts(const Params& raw, const std::vector<Params>& exemplars) const {
+  validate(raw);
+  Params out = raw;
+  for (size_t i = 0; i < params_.size(); ++i) {
+    const Param& p = params_[i];
+    double& v = out[i];
+    if (p.prior.absent > 0.0) {
+      double lo = p.prior_lo(), hi = p.prior_hi();
+      for (const Params& e : exemplars)
+        if (e.at(i) != p.absent_value()) lo = std::min(lo, e[i]), hi = std::max(hi, e[i]);
+      if (std::abs(v - p.absent_value()) < std::max({lo - v, v - hi, 0.0})) v = p.absent_value();
+    }
+    if (p.prior.kind == ParamPrior::Kind::kCount) v = std::clamp(std::round(v), p.min, p.max);
+  }
+  return out;
+}
+
 Params ParamSpec::from_map(const std::map<std::string, double>& values) const {
   Params raw = defaults();
   for (const auto& [name, value] : values) raw[index_of(name)] = value;

@@ -83,6 +83,25 @@ TEST(ParamSpec, DenormalizeClampsAndChecks) {
   expect_error_naming<ParamError>([&] { spec.denormalize({0.5, std::nan(""), 0.5}); }, "'body.width'");
 }
 
+TEST(ParamSpec, WholePartsRoundsCountsAndDropsFragments) {
+  Param count{"panels.count", 0.0, 8.0, 0.0, "panels"};
+  count.prior.kind = ParamPrior::Kind::kCount, count.prior.lo = 2.0, count.prior.hi = 8.0;
+  count.prior.absent = 0.7;
+  Param lid{"lid.size", 0.0, 1.2, 0.0, "lid"};
+  lid.prior.lo = 0.9, lid.prior.hi = 1.1, lid.prior.absent = 0.8;
+  Param twist{"body.twist", -1.5, 1.5, 0.0, "twist"};  // absent at 0, inside its prior's range: kept
+  twist.prior.lo = -0.8, twist.prior.hi = 0.8, twist.prior.absent = 0.8;
+  const ParamSpec spec({count, lid, twist, {"body.height", 0.1, 2.0, 1.0, "height"}});
+  // Nearer absent than the prior's range: absent; else rounded (a count) or kept (a size).
+  EXPECT_EQ(spec.whole_parts({0.58, 0.3, 0.01, 0.77}), (Params{0.0, 0.0, 0.01, 0.77}));
+  EXPECT_EQ(spec.whole_parts({1.2, 0.5, -0.02, 0.77}), (Params{1.0, 0.5, -0.02, 0.77}));
+  EXPECT_EQ(spec.whole_parts({5.5, 1.15, 1.4, 0.77}), (Params{6.0, 1.15, 1.4, 0.77}));
+  // An exemplar's present value widens the range in use: with a preset's lid of 0.5, 0.3 is a lid, 0.2 not.
+  EXPECT_EQ(spec.whole_parts({0.58, 0.3, 0.0, 0.77}, {{0.0, 0.5, 0.0, 1.0}}), (Params{0.0, 0.3, 0.0, 0.77}));
+  EXPECT_EQ(spec.whole_parts({0.58, 0.2, 0.0, 0.77}, {{0.0, 0.5, 0.0, 1.0}}), (Params{0.0, 0.0, 0.0, 0.77}));
+  expect_error_naming<ParamError>([&] { spec.whole_parts({9.0, 0.0, 0.0, 1.0}); }, "'panels.count'");
+}
+
 TEST(ParamSpec, HashIsStableAndTracksChanges) {
   const ParamSpec spec = three_params();
   EXPECT_EQ(spec.hash(), three_params().hash());

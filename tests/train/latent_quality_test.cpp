@@ -73,7 +73,8 @@ TEST(LatentQuality, OptionsAreChecked) {
 }
 
 // Reach, round trip and unit recomputed by brute force: one extractor, shape by shape, the grid built here,
-// Euclidean feature distances as in eq. 7.
+// decoded shapes with whole parts (ParamSpec::whole_parts, the presets as exemplars), Euclidean feature
+// distances as in eq. 7.
 TEST(LatentQuality, EqualsABruteForceRecomputation) {
   const Bundle b = tiny_bundle();
   const LatentQualityOptions o = tiny_options();
@@ -92,7 +93,12 @@ TEST(LatentQuality, EqualsABruteForceRecomputation) {
     for (int k = 0; k < 3; ++k) corners(i, k) = (i >> k) & 1 ? b.latent_max(k) : b.latent_min(k);
   const RowMatrixF corner_unit = decode_params(b, corners);
   std::vector<std::vector<float>> grid;
-  for (int i = 0; i < 8; ++i) grid.push_back(features(m.spec().denormalize(unit_of(corner_unit, i))));
+  std::vector<Params> presets;
+  for (const Preset& preset : m.presets()) presets.push_back(m.preset(preset.name));
+  const auto design = [&](const RowMatrixF& unit, Eigen::Index i) {
+    return m.spec().whole_parts(m.spec().denormalize(unit_of(unit, i)), presets);
+  };
+  for (int i = 0; i < 8; ++i) grid.push_back(features(design(corner_unit, i)));
 
   // Round trips: all presets encoded at once, as `procspace encode` computes each.
   std::vector<Params> raw;
@@ -134,8 +140,7 @@ TEST(LatentQuality, EqualsABruteForceRecomputation) {
     for (int k = 0; k < 3; ++k) EXPECT_EQ(got.nearest_code[size_t(k)], corners(nearest_index, k));
 
     for (int k = 0; k < 3; ++k) EXPECT_EQ(got.code[size_t(k)], codes(Eigen::Index(i), k));
-    const double trip =
-        feature_distance(preset, features(m.spec().denormalize(unit_of(trips, Eigen::Index(i)))));
+    const double trip = feature_distance(preset, features(design(trips, Eigen::Index(i))));
     EXPECT_EQ(got.round_trip, trip / unit) << got.preset;
   }
   EXPECT_GT(q.grid_variety, 0.0);

@@ -10,6 +10,7 @@
 #include "common/random_bundle.hpp"
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
+#include "procspace/train/dissimilarity.hpp"
 
 namespace procspace::train {
 namespace {
@@ -29,7 +30,7 @@ TEST(ModelSpace, DecodeEncodeAndReconstruction) {
     EXPECT_GE(u, 0.0);
     EXPECT_LE(u, 1.0);
   }
-  EXPECT_EQ(space.decode(z), space.spec().denormalize(unit));
+  EXPECT_EQ(unit, space.spec().normalize(space.decode(z)));
   EXPECT_NO_THROW(space.spec().validate(space.decode(z)));
   EXPECT_FALSE(space.generate(space.decode(z)).empty());
 
@@ -50,6 +51,30 @@ TEST(ModelSpace, DecodeEncodeAndReconstruction) {
   EXPECT_NEAR(r.rms, std::sqrt(sum / double(p.size())), 1e-12);
   EXPECT_DOUBLE_EQ(r.max_abs, largest);
   EXPECT_EQ(r.worst_param, space.spec()[worst].name);
+}
+
+// What a latent point shows has whole parts: every count an integer, no fragment of an optional part, while
+// the network's own output has fractions there.
+TEST(ModelSpace, DecodedShapesHaveWholeParts) {
+  const ModelSpace space(testing::make_test_bundle(), "test-bundle");
+  const ParamSpec& spec = space.spec();
+  std::vector<Params> presets;
+  for (const Preset& preset : space.model().presets()) presets.push_back(space.model().preset(preset.name));
+  int fractional = 0;
+  const RowMatrixF grid = latent_grid(space.bundle(), 3);
+  for (Eigen::Index i = 0; i < grid.rows(); ++i) {
+    const Eigen::VectorXf z = grid.row(i).transpose();
+    const Params shown = space.decode(z);
+    const Eigen::VectorXf unit = decode_params(space.bundle(), z);
+    const Params network = spec.denormalize(std::vector<double>(unit.data(), unit.data() + unit.size()));
+    EXPECT_EQ(shown, spec.whole_parts(network, presets));
+    for (size_t j = 0; j < spec.size(); ++j)
+      if (spec[j].prior.kind == ParamPrior::Kind::kCount) {
+        EXPECT_EQ(shown[j], std::round(shown[j])) << spec[j].name;
+        fractional += network[j] != std::round(network[j]);
+      }
+  }
+  EXPECT_GT(fractional, 0);
 }
 
 TEST(ModelSpace, EncodeIsClampedToTheBox) {

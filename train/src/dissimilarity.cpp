@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "procspace/models/error.hpp"
+#include "procspace/train/latent_quality.hpp"
 
 namespace procspace::train {
 
@@ -66,12 +67,7 @@ DissimilarityResult dissimilarity_of_grid(const RowMatrixF& grid_features, int d
 DissimilarityResult cumulative_dissimilarity(const Bundle& bundle, const FeatureOptions& features,
                                              int density, int threads) {
   const ProceduralModel& m = model(bundle.model);
-  const RowMatrixF unit = decode_params(bundle, latent_grid(bundle, density));
-  std::vector<Params> raw;
-  for (Eigen::Index i = 0; i < unit.rows(); ++i) {
-    std::vector<double> u(unit.row(i).data(), unit.row(i).data() + unit.cols());
-    raw.push_back(m.spec().denormalize(u));
-  }
+  const std::vector<Params> raw = decode_designs(bundle, latent_grid(bundle, density));
   const std::vector<std::vector<float>> f = extract_features(m, raw, features, threads);
   RowMatrixF fm(static_cast<Eigen::Index>(f.size()), f.empty() ? 0 : static_cast<Eigen::Index>(f[0].size()));
   for (size_t i = 0; i < f.size(); ++i)

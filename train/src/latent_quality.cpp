@@ -34,16 +34,6 @@ std::vector<std::vector<float>> features_of(const ProceduralModel& m, const std:
   });
 }
 
-// Raw params of normalized rows.
-std::vector<Params> denormalize_rows(const ProceduralModel& m, const RowMatrixF& unit) {
-  std::vector<Params> raw;
-  raw.reserve(static_cast<size_t>(unit.rows()));
-  for (Eigen::Index i = 0; i < unit.rows(); ++i)
-    raw.push_back(
-        m.spec().denormalize(std::vector<double>(unit.row(i).data(), unit.row(i).data() + unit.cols())));
-  return raw;
-}
-
 std::vector<float> row_of(const RowMatrixF& m, Eigen::Index i) {
   return {m.row(i).data(), m.row(i).data() + m.cols()};
 }
@@ -109,6 +99,24 @@ double median_pairwise_distance(const std::vector<std::vector<float>>& features)
   for (size_t i = 0; i < features.size(); ++i)
     for (size_t j = i + 1; j < features.size(); ++j) d.push_back(feature_distance(features[i], features[j]));
   return median(std::move(d));
+}
+
+std::vector<Params> decode_designs(const Bundle& bundle, const RowMatrixF& latent) {
+  const ProceduralModel& m = model(bundle.model);
+  std::vector<Params> presets;
+  for (const Preset& p : m.presets()) presets.push_back(m.preset(p.name));
+  const RowMatrixF unit = decode_params(bundle, latent);
+  std::vector<Params> raw;
+  raw.reserve(static_cast<size_t>(unit.rows()));
+  for (Eigen::Index i = 0; i < unit.rows(); ++i)
+    raw.push_back(m.spec().whole_parts(
+        m.spec().denormalize(std::vector<double>(unit.row(i).data(), unit.row(i).data() + unit.cols())),
+        presets));
+  return raw;
+}
+
+Params decode_design(const Bundle& bundle, const Eigen::VectorXf& latent) {
+  return decode_designs(bundle, latent.transpose()).front();
 }
 
 RowMatrixF encode_shapes(const Bundle& bundle, const std::vector<Params>& raw, int threads) {
@@ -192,11 +200,11 @@ LatentQuality latent_quality(const Bundle& bundle, const LatentQualityReference&
   const RowMatrixF grid = latent_grid(bundle, options.grid);
   q.grid_shapes = static_cast<int>(grid.rows());
   const std::vector<std::vector<float>> grid_features =
-      features_of(m, denormalize_rows(m, decode_params(bundle, grid)), options, "grid", progress);
+      features_of(m, decode_designs(bundle, grid), options, "grid", progress);
   q.grid_variety = median_pairwise_distance(grid_features);
 
   const RowMatrixF codes = encode_shapes(bundle, reference.preset_params, options.threads);
-  const std::vector<Params> trips = denormalize_rows(m, decode_params(bundle, codes));
+  const std::vector<Params> trips = decode_designs(bundle, codes);
   const std::vector<std::vector<float>> trip_features =
       features_of(m, trips, options, "round trips", progress);
 
@@ -230,10 +238,10 @@ Image render_reach_sheet(const Bundle& bundle, const LatentQuality& quality, int
   std::vector<Image> tiles[3];
   std::vector<std::string> labels[3];
   for (const PresetQuality& p : quality.presets) {
-    const RowMatrixF nearest = decode_params(
-        bundle, RowMatrixF(Eigen::Map<const RowMatrixF>(p.nearest_code.data(), 1,
-                                                        static_cast<Eigen::Index>(p.nearest_code.size()))));
-    const Params shapes[3] = {m.preset(p.preset), p.round_trip_params, denormalize_rows(m, nearest).front()};
+    const Params nearest =
+        decode_design(bundle, Eigen::Map<const Eigen::VectorXf>(
+                                  p.nearest_code.data(), static_cast<Eigen::Index>(p.nearest_code.size())));
+    const Params shapes[3] = {m.preset(p.preset), p.round_trip_params, nearest};
     for (int row = 0; row < 3; ++row)
       tiles[row].push_back(renderer.shaded(m.generate(shapes[row]), three_quarter_view(), size, size));
     // compose_sheet's labels take ~7 px a character: long names are cut to the tile.

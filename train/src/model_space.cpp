@@ -32,15 +32,11 @@ ModelSpace::ModelSpace(Bundle bundle, std::string bundle_dir)
 }
 
 std::vector<double> ModelSpace::decode_unit(const Eigen::VectorXf& z) const {
-  const Eigen::VectorXf p = decode_params(bundle_, z);
-  std::vector<double> unit(static_cast<size_t>(p.size()));
-  for (Eigen::Index i = 0; i < p.size(); ++i)
-    unit[static_cast<size_t>(i)] = std::clamp(double(p[i]), 0.0, 1.0);
-  return unit;
+  return spec().normalize(decode(z));
 }
 
 Params ModelSpace::decode(const Eigen::VectorXf& z) const {
-  return spec().denormalize(decode_unit(z));
+  return decode_design(bundle_, z);
 }
 
 Mesh ModelSpace::generate(const Params& raw) const {

@@ -92,6 +92,11 @@ LatentQuality latent_quality(const Bundle& bundle, const LatentQualityReference&
 // params and, for a params+features bundle, the features its feature source names. Throws Error when the
 // bundle's features cannot be computed here (check_feature_layout), ParamError for params outside the spec.
 RowMatrixF encode_shapes(const Bundle& bundle, const std::vector<Params>& raw, int threads = 1);
+// The designs at latent points (rows), as every tool shows them: decode_params, denormalized, with whole
+// parts (ParamSpec::whole_parts, the model's presets as exemplars). Throws Error for points of the wrong
+// size.
+std::vector<Params> decode_designs(const Bundle& bundle, const RowMatrixF& latent);
+Params decode_design(const Bundle& bundle, const Eigen::VectorXf& latent);
 
 // |a - b|, the Euclidean distance of eq. 7 (Yumer et al. 2015) that D_N uses. Throws Error for sizes that
 // differ.
