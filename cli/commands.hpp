@@ -30,6 +30,12 @@ void add_report_command(CLI::App& app);     // report
 // The model a command works on: its name (the positional `model`) or `--model-file FILE`, a model file
 // (docs/FORMATS.md, "Model files") registered when parsed. One of the two is required.
 void add_model_argument(CLI::App* sub, std::string& model);
+// --model-file FILE alone: registers the model file when parsed, so that a bundle, dataset or study of its
+// model opens (as $PROCSPACE_MODEL_PATH does), and sets *model to its name when model is not null.
+CLI::Option* add_model_file_option(CLI::App* sub, std::string* model = nullptr,
+                                   const std::string& description =
+                                       "A model file (docs/FORMATS.md) that the "
+                                       "bundle's or study's model comes from");
 
 // Option checks CLI11 runs at parse time, before any work; a refusal reads "--opt: 'VALUE' is not ...".
 // A whole number in [lo, hi]: digits with an optional sign, no fraction, exponent or overflow.

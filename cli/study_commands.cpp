@@ -53,6 +53,8 @@ void add_default(CLI::App& study) {
   });
   sub->add_option("--model", *model, "model name")->capture_default_str();
   sub->add_option("--out", *out, "study file to write")->required();
+  add_model_file_option(sub, model.get(), "A model file (docs/FORMATS.md) whose model the study is of")
+      ->excludes("--model");
 }
 
 void add_simulate(CLI::App& study) {
@@ -104,6 +106,7 @@ void add_simulate(CLI::App& study) {
   sub->add_option("--seed", a->seed, "seed of new simulated participants")
       ->capture_default_str()
       ->check(seed());
+  add_model_file_option(sub);
 }
 
 void add_report(CLI::App& study) {
@@ -126,6 +129,7 @@ void add_report(CLI::App& study) {
   sub->add_option("db", *db_path, "study database")->required()->check(CLI::ExistingFile);
   sub->add_option("--out", *out, "output folder")->required();
   sub->add_flag("--no-features", *no_features, "skip feature distances and image pairs (no renderer needed)");
+  add_model_file_option(sub);
 }
 
 void add_export(CLI::App& study) {

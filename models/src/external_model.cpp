@@ -4,12 +4,11 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <list>
-#include <mutex>
 #include <set>
 
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
+#include "procspace/models/lru_cache.hpp"
 
 namespace procspace {
 namespace {
@@ -80,30 +79,6 @@ GeneratorOptions generator_from_json(const nlohmann::json& j, const std::string&
   return g;
 }
 
-// The last few meshes by params: the explorer steps back and forth, and a sheet and its pipeline repeat
-// shapes.
-class MeshCache {
- public:
-  std::optional<Mesh> find(const Params& raw) {
-    std::lock_guard lock(mutex_);
-    const auto it =
-        std::find_if(entries_.begin(), entries_.end(), [&](const auto& e) { return e.first == raw; });
-    if (it == entries_.end()) return std::nullopt;
-    entries_.splice(entries_.begin(), entries_, it);
-    return it->second;
-  }
-  void add(const Params& raw, const Mesh& mesh) {
-    std::lock_guard lock(mutex_);
-    entries_.emplace_front(raw, mesh);
-    if (entries_.size() > kCapacity) entries_.pop_back();
-  }
-
- private:
-  static constexpr size_t kCapacity = 8;  // trees of ~100k triangles: ~5 MB each
-  std::mutex mutex_;
-  std::list<std::pair<Params, Mesh>> entries_;
-};
-
 class ExternalModel final : public ProceduralModel {
  public:
   explicit ExternalModel(ModelDefinition d)
@@ -126,7 +101,8 @@ class ExternalModel final : public ProceduralModel {
   ModelDefinition definition_;
   ParamSpec spec_;
   mutable GeneratorPool pool_;
-  mutable MeshCache cache_;
+  // The last meshes by params: a sheet and its pipeline repeat shapes (trees of ~100k triangles: ~5 MB each).
+  mutable LruCache<Params, Mesh> cache_{8};
 };
 
 }  // namespace

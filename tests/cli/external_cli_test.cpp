@@ -1,6 +1,7 @@
 // --model-file on the command line (issue 19): an external model's failures are one line and leave earlier
 // outputs as they were; Blender's Sapling (models/external/sapling) generates, repeatably, and gives
-// features.
+// features; the Geometry Nodes adaptor (models/external/geonodes) describes its example lamp as the shipped
+// model file; tiny pipelines run through both.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -14,8 +15,15 @@
 namespace procspace::test {
 namespace {
 
-const std::string kSapling =
-    std::string(PROCSPACE_SOURCE_DIR) + "/models/external/sapling/sapling.procspace.json";
+const std::string kExternal = std::string(PROCSPACE_SOURCE_DIR) + "/models/external";
+const std::string kSapling = kExternal + "/sapling/sapling.procspace.json";
+const std::string kLamp = kExternal + "/geonodes/lamp.procspace.json";
+const std::string kBlender = "blender -b --factory-startup -noaudio --python-exit-code 1 --python ";
+
+// Tiny sizes (as TrainCli's): 8 shapes, a few epochs, 2 folds, 2^3 grids, 2x2 slices of 32-pixel tiles.
+const std::string kTinyPipeline =
+    " --target 8 --max-iter 1 --threads 2 --epochs 4 --search-epochs 2 --folds 2 --cv-epochs 2 --densities 2 "
+    "--latent-grid 2 --yardstick 4 --grid-count 2 --tile 32";
 
 bool blender_installed() {
   return std::system("command -v blender >/dev/null 2>&1") == 0;
@@ -25,6 +33,18 @@ class ExternalCliTest : public CliTest {
  protected:
   std::string fake_file() const {
     return write_json(dir_ / "fake.procspace.json", fake_model_json("fake", dir_ / "marker", 1, 5.0));
+  }
+  // A tiny pipeline of the model file into DIR/run: a bundle of its model and every stage's output.
+  void expect_tiny_pipeline(const std::string& model_file, const std::string& model_name) const {
+    const RunResult r =
+        run_procspace("pipeline --model-file " + model_file + kTinyPipeline + " --out " + path("run"));
+    ASSERT_EQ(r.code, 0) << r.output;
+    const nlohmann::json bundle = nlohmann::json::parse(slurp(dir_ / "run/bundle/manifest.json"));
+    EXPECT_EQ(bundle["model"], model_name);
+    for (const char* name : {"dataset/features.npy", "baseline/manifest.json", "cv.json", "eval.json"})
+      EXPECT_TRUE(fs::is_regular_file(dir_ / "run" / name)) << name;
+    for (const char* name : {"reach.png", "grid-slice.png"})
+      EXPECT_GT(png_size(dir_ / "run" / name).first, 0) << name;
   }
 };
 
@@ -76,6 +96,31 @@ TEST_F(ExternalCliTest, AFailingGeneratorIsOneLineAndLosesNothing) {
   }
 }
 
+// Every failure of the generator in the middle of a multi-shape command: after its progress lines, one line
+// saying what failed on which row and params, and the earlier output and the scratch folder as they were.
+TEST_F(ExternalCliTest, AGeneratorFailingOnTheThirdShapeLosesNothing) {
+  fake_file();
+  write("old.npy", "earlier features");
+  for (const auto& [mode, says] : std::vector<std::pair<int, std::string>>{
+           {1, "no reply within 5 s"}, {2, "died twice"}, {3, "garbage reply"}, {4, "fails validation"}}) {
+    write("rows.csv", fmt::format("mode,size\n0,0.5\n0,0.7\n{},0.9\n0,1.1\n", mode));
+    const auto before = snapshot(dir_);
+    const SplitResult r =
+        run_procspace_split("features --model-file " + path("fake.procspace.json") + " --params-csv " +
+                            path("rows.csv") + " --views 2 --size 32 --threads 1 --out " + path("old.npy"));
+    EXPECT_EQ(r.code, 2) << r.err;
+    const size_t at = r.err.find("procspace: ");
+    ASSERT_NE(at, std::string::npos) << r.err;
+    const std::string error = r.err.substr(at);
+    EXPECT_TRUE(is_one_line(error)) << r.err;
+    for (const std::string& s :
+         {std::string("rows.csv' row 3"), fmt::format("[mode={}, size=0.9]", mode), says})
+      EXPECT_NE(error.find(s), std::string::npos) << "want '" << s << "' in: " << error;
+    EXPECT_EQ(r.err.substr(0, at).find("procspace"), std::string::npos) << r.err;  // progress only before it
+    EXPECT_EQ(snapshot(dir_), before) << "mode " << mode;
+  }
+}
+
 TEST_F(ExternalCliTest, ABadModelFileNamesTheField) {
   nlohmann::json j = fake_model_json("fake", dir_ / "marker");
   j["parameters"][1]["min"] = "small";
@@ -113,6 +158,64 @@ TEST_F(ExternalCliTest, SaplingGeneratesTheSameTreeInEveryRunAndGivesFeatures) {
                     " --views 2 --size 64 --threads 2 --out " + path("f.npy"));
   ASSERT_EQ(f.code, 0) << f.output;
   EXPECT_GT(slurp(path("f.npy")).size(), 128u);
+}
+
+TEST_F(ExternalCliTest, SaplingRunsATinyPipeline) {
+  if (!blender_installed()) GTEST_SKIP() << "blender is not installed (scripts/setup installs it)";
+  expect_tiny_pipeline(kSapling, "sapling");
+}
+
+// The adaptor turns the example group's inputs and its lamps into the shipped model file, from the builder
+// script (so lamp.blend and lamp.procspace.json are what the scripts make).
+TEST_F(ExternalCliTest, GeometryNodesAdaptorDescribesTheExampleLampAsShipped) {
+  if (!blender_installed()) GTEST_SKIP() << "blender is not installed (scripts/setup installs it)";
+  const SplitResult built =
+      run_split(kBlender + kExternal + "/geonodes/make_lamp.py", "-- " + path("lamp.blend"));
+  ASSERT_EQ(built.code, 0) << built.err;
+  const std::string adaptor = kBlender + kExternal + "/geonodes/geonodes.py";
+  const SplitResult described = run_split(
+      adaptor, "-- describe " + path("lamp.blend") + " Lamp " + path("lamp.procspace.json") + " --name lamp");
+  ASSERT_EQ(described.code, 0) << described.err;
+  const nlohmann::json ours = nlohmann::json::parse(slurp(path("lamp.procspace.json")));
+  const nlohmann::json shipped = nlohmann::json::parse(slurp(kLamp));
+  EXPECT_EQ(ours["parameters"], shipped["parameters"]);
+  EXPECT_EQ(ours["presets"], shipped["presets"]);
+  ASSERT_EQ(ours["parameters"].size(), 11u);
+  EXPECT_EQ(ours["parameters"][2]["name"], "base_sides");  // an Int input: a count
+  EXPECT_EQ(ours["parameters"][2]["prior"]["kind"], "count");
+  EXPECT_EQ(ours["presets"].size(), 6u);
+  // Its generator serves the copy it was described from: generate gives the shipped file's mesh.
+  for (const auto& [file, out] :
+       {std::pair{path("lamp.procspace.json"), path("a.glb")}, {kLamp, path("b.glb")}})
+    ASSERT_EQ(run_procspace("generate --model-file " + file + " --preset desk_lamp --out " + out).code, 0);
+  const Mesh a = read_mesh(path("a.glb")), b = read_mesh(path("b.glb"));
+  EXPECT_EQ(a.triangles, b.triangles);
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_EQ(a.parts, b.parts);
+  for (Part part : {Part::kBase, Part::kRod, Part::kBody})
+    EXPECT_NE(std::find(a.parts.begin(), a.parts.end(), part), a.parts.end());
+  // Refusals: one line on stderr naming what is wrong, and no model file written.
+  for (const auto& [args, says] : std::vector<std::pair<std::string, std::string>>{
+           {" Chair DIR/x.json", "no Geometry Nodes group 'Chair' (it has: ['Lamp'])"},
+           {" Lamp DIR/x.json --hold Colour",
+            "--hold names inputs the group 'Lamp' does not have: ['Colour']"}}) {
+    std::string tail = args;
+    tail.replace(tail.find("DIR/"), 4, path("") + "/");
+    const SplitResult r = run_split(adaptor, "-- describe " + path("lamp.blend") + tail);
+    EXPECT_EQ(r.code, 1);
+    EXPECT_TRUE(is_one_line(r.err)) << r.err;
+    EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(path("x.json")));
+  }
+}
+
+TEST_F(ExternalCliTest, TheExampleNodeGroupRunsATinyPipeline) {
+  if (!blender_installed()) GTEST_SKIP() << "blender is not installed (scripts/setup installs it)";
+  expect_tiny_pipeline(kLamp, "lamp");
+  write("lamps.csv", "stem_height,arm_reach,shade_sides\n0.3,0,4\n1.2,0.4,32\n");
+  const RunResult f = run_procspace("features --model-file " + kLamp + " --params-csv " + path("lamps.csv") +
+                                    " --views 2 --size 64 --threads 2 --out " + path("f.npy"));
+  ASSERT_EQ(f.code, 0) << f.output;
 }
 
 }  // namespace

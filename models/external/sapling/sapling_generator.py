@@ -9,7 +9,7 @@ import sys
 
 import numpy as np
 
-if not hasattr(np, "bool"):
+if "bool" not in vars(np):
     np.bool = bool  # Debian's Blender 3.4 glTF code uses np.bool, which numpy 1.24 removed
 
 import bpy  # noqa: E402
