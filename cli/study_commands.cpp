@@ -41,6 +41,7 @@ void add_validate(CLI::App& study) {
   });
   sub->add_option("study", *path, "study file (JSON)")->required();
   sub->add_flag("--print", *print, "also print the study as this build reads it");
+  add_model_file_option(sub);
 }
 
 void add_default(CLI::App& study) {

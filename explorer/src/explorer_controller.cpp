@@ -8,6 +8,12 @@
 
 namespace procspace::explorer {
 
+Eigen::VectorXf steps_ahead(const train::LatentNavigator& navigator, train::Move move, int steps) {
+  train::LatentNavigator ahead = navigator;
+  for (int i = 0; i < steps; ++i) ahead.apply(move);
+  return ahead.current();
+}
+
 StateCommand::StateCommand(ExplorerController* controller, const QString& text, ExplorerState before,
                            ExplorerState after, uint64_t merge_key)
     : QUndoCommand(text),

@@ -1,5 +1,6 @@
 // procspace-explorer --bench: latency figures measured in the running window (docs/BENCHMARKS.md):
-// arrow press to updated main view, to all twelve thumbnails, cold thumbnails, and an interpolation drag.
+// arrow press to updated main view, to all twelve thumbnails, cold thumbnails, the same arrow pressed again
+// (after its shapes two steps ahead were prefetched), and an interpolation drag.
 #include <QElapsedTimer>
 #include <QEventLoop>
 #include <QTimer>
@@ -45,8 +46,8 @@ int MainWindow::runBench() {
   };
   if (!waitUntil([this] { return isIdle(); }, 120000)) return 3;
 
-  std::vector<double> arrow, thumbs, cold, ready, shown;
-  std::vector<int> rendered;
+  std::vector<double> arrow, thumbs, cold, ready, shown, againArrow, againThumbs;
+  std::vector<int> rendered, againRendered;
   constexpr int kTrials = 15;
   for (int i = 0; i < kTrials; ++i) {
     controller_->randomize(1000 + uint64_t(i));
@@ -74,6 +75,21 @@ int MainWindow::runBench() {
     requestThumbnails();
     if (!waitUntil([&] { return !thumbsPending_; }, 60000)) return 3;
     cold.push_back(double(t.nsecsElapsed()) / 1e6);
+    // A user's pause of 2 s (the prefetch runs), then the same arrow again.
+    waitUntil([] { return false; }, 2000);
+    if (controller_->navigator().next(m) == controller_->state().current) continue;  // at the box edge
+    const int cachedAgain = thumbnails_.size();
+    mainDone = false;
+    t.restart();
+    controller_->move(m);
+    c = connect(this, &MainWindow::mainViewUpdated, this, [&] {
+      if (!mainDone) againArrow.push_back(double(t.nsecsElapsed()) / 1e6);
+      mainDone = true;
+    });
+    if (!waitUntil([&] { return mainDone && !thumbsPending_; }, 60000)) return 3;
+    disconnect(c);
+    againThumbs.push_back(double(t.nsecsElapsed()) / 1e6);
+    againRendered.push_back(thumbnails_.size() - cachedAgain);
   }
   std::printf("bench: %d trials, GL main view %dx%d px, thumbnails %dx%d px (%s)\n", kTrials,
               int(view_->width() * view_->devicePixelRatioF()),
@@ -93,6 +109,13 @@ int MainWindow::runBench() {
   std::printf(
       "12 thumbnails re-rendered (image cache cleared, meshes still cached): median %.1f ms, p90 %.1f ms\n",
       train::median(cold), percentile(cold, 0.9));
+  std::vector<double> againRenderedD(againRendered.begin(), againRendered.end());
+  std::printf(
+      "the same arrow again after a 2 s pause (%zu trials): -> updated main view median %.1f ms, p90 %.1f "
+      "ms; "
+      "-> all 12 thumbnails (median %.0f new) median %.1f ms, p90 %.1f ms\n",
+      againArrow.size(), train::median(againArrow), percentile(againArrow, 0.9),
+      train::median(againRenderedD), train::median(againThumbs), percentile(againThumbs, 0.9));
 
   // Interpolation: four saved models, the handle dragged around a circle at 60 input events per second.
   for (int i = 0; i < 4; ++i) {

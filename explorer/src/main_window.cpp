@@ -92,12 +92,13 @@ void MainWindow::showError(const QString& title, const QString& message) {
 
 void MainWindow::setSpace(std::shared_ptr<const train::ModelSpace> space) {
   space_ = space;
+  meshes_ = std::make_shared<MeshCache>();
   if (!mainThread_) {
-    mainThread_ = std::make_unique<RenderThread>(space, "explorer-main-view");
+    mainThread_ = std::make_unique<RenderThread>(space, meshes_, "explorer-main-view");
     connect(mainThread_->worker(), &RenderWorker::ready, this, &MainWindow::onMainReady);
     for (size_t i = 0; i < kThumbWorkers; ++i) {
       thumbThreads_.push_back(
-          std::make_unique<RenderThread>(space, QString("explorer-thumbnails-%1").arg(i)));
+          std::make_unique<RenderThread>(space, meshes_, QString("explorer-thumbnails-%1").arg(i)));
       RenderWorker* worker = thumbThreads_.back()->worker();
       connect(worker, &RenderWorker::ready, this, &MainWindow::onThumbReady);
       connect(worker, &RenderWorker::batchDone, this,
@@ -105,8 +106,8 @@ void MainWindow::setSpace(std::shared_ptr<const train::ModelSpace> space) {
     }
     thumbGenerations_.assign(kThumbWorkers, 0);
   } else {
-    mainThread_->worker()->setSpace(space);
-    for (const auto& thread : thumbThreads_) thread->worker()->setSpace(space);
+    mainThread_->worker()->setSpace(space, meshes_);
+    for (const auto& thread : thumbThreads_) thread->worker()->setSpace(space, meshes_);
   }
   thumbnails_.clear();
   controller_ = std::make_unique<ExplorerController>(space, log_.get());
@@ -335,6 +336,7 @@ void MainWindow::refreshPanes() {
 void MainWindow::onMainViewCurrent() {
   mainShownMs_ = double(mainRequested_.nsecsElapsed()) / 1e6;
   mainShowsCurrent_ = true;
+  slowMainTimer_.stop();
   if (panesStale_) refreshPanes();
   emit mainViewUpdated();
   if (thumbsWanted_) {
@@ -453,7 +455,7 @@ void MainWindow::requestMainView() {
   RenderJob job;
   const bool sliders = tabs_->currentIndex() == kSlidersTab && !s.sliders.empty();
   const bool map = tabs_->currentIndex() == kMapTab;
-  MeshView* view = sliders ? sliders_->view() : map ? map_->view() : view_;
+  MeshView* view = currentView();
   job.id = sliders ? kSliderId : map ? kMapId : kMainId;
   job.latent = s.current;
   if (sliders) job.raw = space_->spec().denormalize(s.sliders);
@@ -465,6 +467,13 @@ void MainWindow::requestMainView() {
   mainGeneration_ = mainThread_->worker()->submit({job});
   mainShowsCurrent_ = false;
   if (!view->hasMesh()) view->setMessage("Generating the model...");
+  slowMainTimer_.start();
+}
+
+MeshView* MainWindow::currentView() const {
+  const bool sliders =
+      tabs_->currentIndex() == kSlidersTab && controller_ && !controller_->state().sliders.empty();
+  return sliders ? sliders_->view() : tabs_->currentIndex() == kMapTab ? map_->view() : view_;
 }
 
 void MainWindow::onMainReady(const RenderResult& r) {

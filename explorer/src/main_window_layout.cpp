@@ -226,9 +226,17 @@ void MainWindow::buildUi() {
   tileTimer_.setSingleShot(true);
   tileTimer_.setInterval(40);
   connect(&tileTimer_, &QTimer::timeout, this, &MainWindow::applyTileImages);
+  // A slow model (an external generator) shows that the main view is being made instead of looking frozen.
+  slowMainTimer_.setSingleShot(true);
+  slowMainTimer_.setInterval(kSlowMainMs);
+  connect(&slowMainTimer_, &QTimer::timeout, this, [this] {
+    if (!mainShowsCurrent_) currentView()->setMessage("Generating the model...");
+  });
   latentLabel_ = new QLabel("no bundle");
+  thumbProgress_ = new QLabel;
   timingLabel_ = new QLabel;
   statusBar()->addWidget(latentLabel_, 1);
+  statusBar()->addPermanentWidget(thumbProgress_);
   statusBar()->addPermanentWidget(timingLabel_);
 }
 

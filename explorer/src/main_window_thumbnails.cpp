@@ -1,5 +1,5 @@
 // MainWindow's thumbnails: the arrows' next/last models, the saved models and the map's icons, rendered by
-// the thumbnail workers and kept in the ThumbnailCache.
+// the thumbnail workers and kept in the ThumbnailCache; then the shapes two steps ahead are prefetched.
 #include <QSet>
 #include <QTimer>
 #include <algorithm>
@@ -28,11 +28,12 @@ void MainWindow::requestThumbnails() {
     return;
   }
   const ExplorerState& s = controller_->state();
+  // The arrows' next models first: the press most likely next shows one of them.
   std::vector<std::pair<int, Eigen::VectorXf>> wanted;
-  for (size_t t = 0; t < arrows_.size(); ++t) {
+  for (size_t t = 0; t < arrows_.size(); ++t)
     wanted.emplace_back(kArrowIdBase + 2 * int(t), controller_->navigator().next(arrows_[t]->move()));
+  for (size_t t = 0; t < arrows_.size(); ++t)
     wanted.emplace_back(kArrowIdBase + 2 * int(t) + 1, controller_->navigator().last(arrows_[t]->move()));
-  }
   for (size_t i = 0; i < s.saved.size(); ++i) wanted.emplace_back(kSavedIdBase + int(i), s.saved[i].latent);
   thumbTargets_.clear();
   std::vector<RenderJob> jobs;
@@ -61,6 +62,9 @@ void MainWindow::requestThumbnails() {
 
 void MainWindow::submitThumbnails(std::vector<RenderJob> jobs) {
   thumbsPending_ = !jobs.empty();
+  thumbsAsked_ = jobs.size();
+  thumbsMade_ = 0;
+  showThumbProgress();
   if (jobs.empty()) QTimer::singleShot(0, this, &MainWindow::thumbnailsDone);
   std::vector<std::vector<RenderJob>> shares(thumbThreads_.size());
   for (size_t j = 0; j < jobs.size(); ++j) shares[j % shares.size()].push_back(std::move(jobs[j]));
@@ -72,7 +76,14 @@ void MainWindow::submitThumbnails(std::vector<RenderJob> jobs) {
   }
 }
 
+void MainWindow::showThumbProgress() {
+  thumbProgress_->setVisible(thumbsPending_);
+  if (thumbsPending_) thumbProgress_->setText(QString("thumbnails %1/%2").arg(thumbsMade_).arg(thumbsAsked_));
+}
+
 void MainWindow::onThumbReady(const RenderResult& r) {
+  if (thumbsPending_ && thumbsMade_ < thumbsAsked_) ++thumbsMade_;
+  showThumbProgress();
   if (r.image.isNull()) return;  // the main view reports errors; a thumbnail stays empty
   if (r.id >= kMapIconIdBase) {
     map_->setThumbnail(r.raw, r.image);
@@ -121,7 +132,22 @@ void MainWindow::onThumbBatchDone(size_t worker, quint64 generation) {
   if (std::any_of(thumbGenerations_.begin(), thumbGenerations_.end(), [](uint64_t g) { return g != 0; }))
     return;
   thumbsPending_ = false;
+  showThumbProgress();
+  prefetchAhead();
   emit thumbnailsDone();
+}
+
+void MainWindow::prefetchAhead() {
+  if (!controller_ || tabs_->currentIndex() != kLatentTab) return;
+  std::vector<std::vector<RenderJob>> shares(thumbThreads_.size());
+  for (size_t t = 0; t < arrows_.size(); ++t) {
+    RenderJob job;
+    job.latent = steps_ahead(controller_->navigator(), arrows_[t]->move(), 2);
+    job.prefetch = true;
+    shares[t % shares.size()].push_back(std::move(job));
+  }
+  // Not counted as thumbnails (thumbGenerations_): the next request replaces what is still queued.
+  for (size_t i = 0; i < shares.size(); ++i) thumbThreads_[i]->worker()->submit(std::move(shares[i]));
 }
 
 }  // namespace procspace::explorer

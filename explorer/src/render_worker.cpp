@@ -11,8 +11,6 @@
 namespace procspace::explorer {
 namespace {
 
-constexpr size_t kMeshCacheSize = 24;
-
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -36,7 +34,8 @@ QImage render_orbit(Renderer& renderer, const Mesh& mesh, const Orbit& orbit, in
   return frame.copy((fw - width) / 2, (fh - height) / 2, width, height);
 }
 
-RenderWorker::RenderWorker(std::shared_ptr<const train::ModelSpace> space) : space_(std::move(space)) {
+RenderWorker::RenderWorker(std::shared_ptr<const train::ModelSpace> space, std::shared_ptr<MeshCache> meshes)
+    : space_(std::move(space)), meshes_(std::move(meshes)) {
   qRegisterMetaType<procspace::explorer::RenderResult>();
 }
 
@@ -53,11 +52,13 @@ uint64_t RenderWorker::submit(std::vector<RenderJob> jobs) {
   return generation;
 }
 
-void RenderWorker::setSpace(std::shared_ptr<const train::ModelSpace> space) {
+void RenderWorker::setSpace(std::shared_ptr<const train::ModelSpace> space,
+                            std::shared_ptr<MeshCache> meshes) {
   std::lock_guard lock(mutex_);
   ++generation_;
   queue_.clear();
   space_ = std::move(space);
+  meshes_ = std::move(meshes);
 }
 
 void RenderWorker::drain() {
@@ -65,6 +66,7 @@ void RenderWorker::drain() {
     RenderJob job;
     uint64_t generation;
     std::shared_ptr<const train::ModelSpace> space;
+    std::shared_ptr<MeshCache> meshes;
     bool last;
     {
       std::lock_guard lock(mutex_);
@@ -73,27 +75,17 @@ void RenderWorker::drain() {
       queue_.pop_front();
       generation = generation_;
       space = space_;
+      meshes = meshes_;
       last = queue_.empty();
     }
-    emit ready(run(job, generation, space));
+    RenderResult result = run(job, generation, space, *meshes);
+    if (!job.prefetch) emit ready(result);
     if (last) emit batchDone(generation);
   }
 }
 
-RenderWorker::CachedMesh& RenderWorker::meshFor(const Params& raw, const train::ModelSpace& space) {
-  for (auto it = meshes_.begin(); it != meshes_.end(); ++it) {
-    if (it->raw == raw) {
-      meshes_.splice(meshes_.begin(), meshes_, it);
-      return meshes_.front();
-    }
-  }
-  meshes_.push_front({raw, std::make_shared<const Mesh>(space.generate(raw)), nullptr});
-  if (meshes_.size() > kMeshCacheSize) meshes_.pop_back();
-  return meshes_.front();
-}
-
 RenderResult RenderWorker::run(const RenderJob& job, uint64_t generation,
-                               const std::shared_ptr<const train::ModelSpace>& space) {
+                               const std::shared_ptr<const train::ModelSpace>& space, MeshCache& meshes) {
   RenderResult r;
   r.id = job.id;
   r.generation = generation;
@@ -103,11 +95,21 @@ RenderResult RenderWorker::run(const RenderJob& job, uint64_t generation,
     r.raw = job.raw.empty() ? space->decode(job.latent) : job.raw;
     r.decode_ms = ms_since(t0);
     t0 = std::chrono::steady_clock::now();
-    CachedMesh& cached = meshFor(r.raw, *space);
+    CachedMesh cached;
+    if (std::optional<CachedMesh> hit = meshes.find(r.raw)) {
+      cached = *std::move(hit);
+    } else {
+      cached.mesh = std::make_shared<const Mesh>(space->generate(r.raw));
+      meshes.add(r.raw, cached);
+    }
     r.generate_ms = ms_since(t0);
     t0 = std::chrono::steady_clock::now();
+    if (job.prefetch) return r;
     if (job.meshOnly) {
-      if (!cached.packed) cached.packed = std::make_shared<const ViewMesh>(pack_view_mesh(*cached.mesh));
+      if (!cached.packed) {
+        cached.packed = std::make_shared<const ViewMesh>(pack_view_mesh(*cached.mesh));
+        meshes.add(r.raw, cached);
+      }
       r.mesh = cached.packed;
     } else {
       if (!renderer_) renderer_ = make_offscreen_renderer();
@@ -122,8 +124,9 @@ RenderResult RenderWorker::run(const RenderJob& job, uint64_t generation,
   return r;
 }
 
-RenderThread::RenderThread(std::shared_ptr<const train::ModelSpace> space, const QString& name)
-    : worker_(new RenderWorker(std::move(space))) {
+RenderThread::RenderThread(std::shared_ptr<const train::ModelSpace> space, std::shared_ptr<MeshCache> meshes,
+                           const QString& name)
+    : worker_(new RenderWorker(std::move(space), std::move(meshes))) {
   thread_.setObjectName(name);
   worker_->moveToThread(&thread_);
   QObject::connect(&thread_, &QThread::finished, worker_, &QObject::deleteLater);
@@ -131,7 +134,7 @@ RenderThread::RenderThread(std::shared_ptr<const train::ModelSpace> space, const
 }
 
 RenderThread::~RenderThread() {
-  worker_->setSpace(nullptr);
+  worker_->setSpace(nullptr, nullptr);
   thread_.quit();
   thread_.wait();
 }

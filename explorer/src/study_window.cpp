@@ -80,7 +80,7 @@ bool catalog_page(const StudyFlow& flow, const std::shared_ptr<const train::Mode
     job.width = job.height = kThumb;
     jobs.push_back(job);
   }
-  RenderThread thread(space, "catalog");
+  RenderThread thread(space, std::make_shared<MeshCache>(), "catalog");
   QObject::connect(thread.worker(), &RenderWorker::ready, grid, [grid](const RenderResult& r) {
     if (!r.image.isNull() && r.id < grid->count())
       grid->item(r.id)->setIcon(QIcon(QPixmap::fromImage(r.image)));
@@ -126,7 +126,7 @@ bool task_page(StudyFlow& flow, const QString& db_path, const QString& bundle,
     picture->setAlignment(Qt::AlignCenter);
     layout->addWidget(new QLabel("Your first model:"));
     layout->addWidget(picture);
-    thread = std::make_unique<RenderThread>(space, "target");
+    thread = std::make_unique<RenderThread>(space, std::make_shared<MeshCache>(), "target");
     QObject::connect(thread->worker(), &RenderWorker::ready, picture, [picture](const RenderResult& r) {
       if (!r.image.isNull()) picture->setPixmap(QPixmap::fromImage(r.image));
     });

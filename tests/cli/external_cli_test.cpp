@@ -121,6 +121,17 @@ TEST_F(ExternalCliTest, AGeneratorFailingOnTheThirdShapeLosesNothing) {
   }
 }
 
+TEST_F(ExternalCliTest, TheStudyToolsTakeAModelFile) {
+  const std::string file = fake_file();
+  const RunResult made = run_procspace("study default --model-file " + file + " --out " + path("s.json"));
+  ASSERT_EQ(made.code, 0) << made.output;
+  EXPECT_NE(slurp(path("s.json")).find("\"model\": \"fake\""), std::string::npos);
+  const RunResult read = run_procspace("study validate " + path("s.json") + " --model-file " + file);
+  EXPECT_EQ(read.code, 0) << read.output;
+  EXPECT_NE(read.output.find("(model fake,"), std::string::npos) << read.output;
+  expect_refused("study validate DIR/s.json", {"unknown model \"fake\""});
+}
+
 TEST_F(ExternalCliTest, ABadModelFileNamesTheField) {
   nlohmann::json j = fake_model_json("fake", dir_ / "marker");
   j["parameters"][1]["min"] = "small";

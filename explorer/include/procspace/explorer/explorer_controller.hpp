@@ -16,6 +16,9 @@
 
 namespace procspace::explorer {
 
+// The point `steps` steps along the arrow from the navigator's current point (clamped to the box).
+Eigen::VectorXf steps_ahead(const train::LatentNavigator& navigator, train::Move move, int steps);
+
 class ExplorerController;
 
 // Sets the controller to `after` on redo and to `before` on undo. Commands with the same merge key (one

@@ -101,6 +101,10 @@ class MainWindow : public QMainWindow {
   // Deals `jobs` round-robin to the thumbnail workers (each replaces its queued jobs); none: done at once.
   void submitThumbnails(std::vector<RenderJob> jobs);
   void onThumbBatchDone(size_t worker, quint64 generation);
+  // Makes the meshes two steps ahead along every arrow (the arrow pressed again) into the shared cache.
+  void prefetchAhead();
+  void showThumbProgress();
+  MeshView* currentView() const;  // the view the main-view requests go to (latent, sliders or map)
   void onTabChanged(int index);
   void showError(const QString& title, const QString& message);
   void saveSession();
@@ -122,6 +126,7 @@ class MainWindow : public QMainWindow {
   // Thumbnails are split over these workers (Trees generation is CPU-bound: one worker left a core idle).
   static constexpr size_t kThumbWorkers = 2;
   std::vector<std::unique_ptr<RenderThread>> thumbThreads_;
+  std::shared_ptr<MeshCache> meshes_;       // every worker's meshes by params (a new one per model space)
   std::vector<uint64_t> thumbGenerations_;  // per worker: the newest batch; 0 when none is outstanding
 
   QTabWidget* tabs_ = nullptr;
@@ -143,6 +148,10 @@ class MainWindow : public QMainWindow {
   MeshExporter* exporter_ = nullptr;
   QProgressBar* exportProgress_ = nullptr;
   QLabel* timingLabel_ = nullptr;
+  QLabel* thumbProgress_ = nullptr;  // "thumbnails 3/12" while they are made
+  size_t thumbsAsked_ = 0, thumbsMade_ = 0;
+  QTimer slowMainTimer_;  // shows "Generating the model..." over a view whose new mesh takes long
+  static constexpr int kSlowMainMs = 250;
   QMenu* recentMenu_ = nullptr;
   QAction* undoAction_ = nullptr;
   QAction* redoAction_ = nullptr;

@@ -1,7 +1,8 @@
 // Background decoding, mesh generation and rendering (OSMesa Renderer, one per worker thread), or packing
 // the mesh for the GL view (RenderJob::meshOnly). A request
 // is a batch of jobs; a new batch cancels the queued jobs of the previous one (stale requests), so the UI
-// thread never waits and the newest point is always next. Results come back as queued signals.
+// thread never waits and the newest point is always next. Results come back as queued signals. The workers
+// share one MeshCache, so a shape made for a thumbnail (or prefetched) shows at once in the main view.
 #pragma once
 #include <QImage>
 #include <QObject>
@@ -9,11 +10,11 @@
 #include <QThread>
 #include <atomic>
 #include <deque>
-#include <list>
 #include <memory>
 #include <mutex>
 
 #include "procspace/explorer/view_mesh.hpp"
+#include "procspace/models/lru_cache.hpp"
 #include "procspace/train/model_space.hpp"
 
 namespace procspace {
@@ -38,6 +39,7 @@ struct RenderJob {
   int width = 128;
   int height = 128;
   bool meshOnly = false;  // pack the mesh for the GL view (RenderResult::mesh) instead of rendering
+  bool prefetch = false;  // only make the mesh (into the MeshCache); no result is emitted
 };
 
 struct RenderResult {
@@ -53,15 +55,28 @@ struct RenderResult {
   double render_ms = 0.0;
 };
 
+// A generated mesh and, once a meshOnly job asked for it, its packed form.
+struct CachedMesh {
+  std::shared_ptr<const Mesh> mesh;
+  std::shared_ptr<const ViewMesh> packed;
+};
+// Meshes by raw params, shared by the workers (48 trees of ~100k triangles: ~250 MB).
+struct MeshCache : LruCache<Params, CachedMesh> {
+  static constexpr size_t kCapacity = 48;
+  MeshCache() : LruCache(kCapacity) {}
+};
+
 class RenderWorker : public QObject {
   Q_OBJECT
  public:
-  explicit RenderWorker(std::shared_ptr<const train::ModelSpace> space);
+  RenderWorker(std::shared_ptr<const train::ModelSpace> space, std::shared_ptr<MeshCache> meshes);
   ~RenderWorker() override;
 
   // Thread safe. Replaces every queued job with `jobs`; returns the batch's generation.
   uint64_t submit(std::vector<RenderJob> jobs);
-  void setSpace(std::shared_ptr<const train::ModelSpace> space);  // thread safe; cancels queued jobs
+  // Thread safe; cancels queued jobs. A new model's meshes go into a new cache (meshes of the old one may
+  // still arrive in the old).
+  void setSpace(std::shared_ptr<const train::ModelSpace> space, std::shared_ptr<MeshCache> meshes);
 
  signals:
   void ready(const procspace::explorer::RenderResult& result);
@@ -72,26 +87,21 @@ class RenderWorker : public QObject {
 
  private:
   RenderResult run(const RenderJob& job, uint64_t generation,
-                   const std::shared_ptr<const train::ModelSpace>& space);
-  struct CachedMesh {
-    Params raw;
-    std::shared_ptr<const Mesh> mesh;
-    std::shared_ptr<const ViewMesh> packed;  // made on the first meshOnly job
-  };
-  CachedMesh& meshFor(const Params& raw, const train::ModelSpace& space);
+                   const std::shared_ptr<const train::ModelSpace>& space, MeshCache& meshes);
 
   mutable std::mutex mutex_;
   std::deque<RenderJob> queue_;
   uint64_t generation_ = 0;
   std::shared_ptr<const train::ModelSpace> space_;
   std::unique_ptr<Renderer> renderer_;  // created and used on the worker thread only
-  std::list<CachedMesh> meshes_;        // small LRU, worker thread only
+  std::shared_ptr<MeshCache> meshes_;
 };
 
 // Owns a RenderWorker on its own QThread; stops and joins it on destruction.
 class RenderThread {
  public:
-  explicit RenderThread(std::shared_ptr<const train::ModelSpace> space, const QString& name);
+  RenderThread(std::shared_ptr<const train::ModelSpace> space, std::shared_ptr<MeshCache> meshes,
+               const QString& name);
   ~RenderThread();
   RenderWorker* worker() const { return worker_; }
 
