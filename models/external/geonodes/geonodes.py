@@ -16,12 +16,11 @@ import sys
 
 import numpy as np
 
-if "bool" not in vars(np):
-    np.bool = bool  # Debian's Blender 3.4 glTF code uses np.bool, which numpy 1.24 removed
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from procspace_generator import PROTOCOL, reply_channel, serve  # noqa: E402
 
 import bpy  # noqa: E402
 
-PROTOCOL = "procspace-generator-1"
 PARTS = {"body", "panel", "rod", "base", "handle", "bark", "leaf"}  # procspace/models/mesh.hpp, Part
 FALLBACK_PART = "body"  # for faces whose material is not named after a part
 UNBOUNDED = 1e9  # an input whose |min| or |max| reaches this has no range to explore
@@ -176,12 +175,10 @@ def export_mesh(obj, out):
         bpy.data.meshes.remove(mesh)
 
 
-def serve(args):
+def serve_group(args):
     with open(args.model_file) as f:
         names = [p["name"] for p in json.load(f)["parameters"]]
-    reply = os.fdopen(os.dup(1), "w")  # the protocol's channel; everything else printed goes to stderr
-    os.dup2(2, 1)
-    sys.stdout = sys.stderr
+    reply = reply_channel()
     bpy.ops.wm.open_mainfile(filepath=args.blend)
     group = find_group(args.group)
     by_name = {name: (socket, component) for name, socket, component in numeric_inputs(group)}
@@ -196,31 +193,23 @@ def serve(args):
     modifier = obj.modifiers.new(group.name, "NODES")
     modifier.node_group = group
 
-    def send(message):
-        reply.write(json.dumps(message) + "\n")
-        reply.flush()
+    def make(params, out):
+        for name, value in zip(names, params):
+            socket, component = by_name[name]
+            if socket.type == "INT":
+                value = int(round(value))
+            elif socket.type == "BOOLEAN":
+                value = bool(round(value))
+            if component is None:
+                modifier[socket.identifier] = value
+            else:
+                vector = list(modifier.get(socket.identifier, socket.default_value))
+                vector[component] = value
+                modifier[socket.identifier] = vector
+        obj.update_tag()
+        export_mesh(obj, out)
 
-    send({"ready": True, "protocol": PROTOCOL})
-    for line in sys.stdin:
-        request = json.loads(line)
-        try:
-            for name, value in zip(names, request["params"]):
-                socket, component = by_name[name]
-                if socket.type == "INT":
-                    value = int(round(value))
-                elif socket.type == "BOOLEAN":
-                    value = bool(round(value))
-                if component is None:
-                    modifier[socket.identifier] = value
-                else:
-                    vector = list(modifier.get(socket.identifier, socket.default_value))
-                    vector[component] = value
-                    modifier[socket.identifier] = vector
-            obj.update_tag()
-            export_mesh(obj, request["out"])
-            send({"id": request["id"], "glb": request["out"]})
-        except Exception as e:  # the request fails, the generator stays up
-            send({"id": request["id"], "error": f"{type(e).__name__}: {e}"})
+    serve(reply, make)
 
 
 def main():
@@ -245,7 +234,7 @@ def main():
         bpy.ops.wm.open_mainfile(filepath=args.blend)
         describe(args)
     else:
-        serve(args)
+        serve_group(args)
 
 
 main()

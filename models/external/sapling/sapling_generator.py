@@ -7,14 +7,10 @@ import json
 import os
 import sys
 
-import numpy as np
-
-if "bool" not in vars(np):
-    np.bool = bool  # Debian's Blender 3.4 glTF code uses np.bool, which numpy 1.24 removed
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from procspace_generator import reply_channel, serve  # noqa: E402
 
 import bpy  # noqa: E402
-
-PROTOCOL = "procspace-generator-1"
 
 # Held fixed (docs/MODELS.md, "External models"): the crown is always the custom envelope (shape 8) with
 # continuous customShape values; the rest are Sapling's defaults or the settings all presets share.
@@ -93,27 +89,14 @@ def main():
     model_file = sys.argv[sys.argv.index("--") + 1]
     with open(model_file) as f:
         names = [p["name"] for p in json.load(f)["parameters"]]
-    reply = os.fdopen(os.dup(1), "w")  # the protocol's channel; everything else printed goes to stderr
-    os.dup2(2, 1)
-    sys.stdout = sys.stderr
+    reply = reply_channel()
     bpy.ops.preferences.addon_enable(module="add_curve_sapling")
     props = bpy.ops.curve.tree_add.get_rna_type().properties
     unknown = [n for n in names if n.partition(".")[0] not in props]
     if unknown:
         sys.exit(f"sapling_generator: {model_file} names options tree_add does not have: {unknown}")
 
-    def send(message):
-        reply.write(json.dumps(message) + "\n")
-        reply.flush()
-
-    send({"ready": True, "protocol": PROTOCOL})
-    for line in sys.stdin:
-        request = json.loads(line)
-        try:
-            make_tree(tree_options(names, request["params"]), request["out"])
-            send({"id": request["id"], "glb": request["out"]})
-        except Exception as e:  # the request fails, the generator stays up
-            send({"id": request["id"], "error": f"{type(e).__name__}: {e}"})
+    serve(reply, lambda params, out: make_tree(tree_options(names, params), out))
 
 
 main()
