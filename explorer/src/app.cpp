@@ -113,7 +113,9 @@ int runExplorer(QApplication& app) {
                                "register an external model (MODEL.procspace.json, docs/FORMATS.md) whose "
                                "bundle is opened",
                                "FILE");
-  parser.addOptions({landmarks, tab, preset, modelFile});
+  QCommandLineOption noPrefetch("no-prefetch",
+                                "do not make the shapes two steps ahead along every arrow in the background");
+  parser.addOptions({landmarks, tab, preset, modelFile, noPrefetch});
   // parse(), not process(): its errors are one line and exit code 2, like the procspace CLI's.
   if (!parser.parse(QApplication::arguments())) {
     printError(parser.errorText() + " (see --help)");
@@ -132,6 +134,7 @@ int runExplorer(QApplication& app) {
     return run_study({parser.value(studyFile), parser.value(participant), parser.value(studyDb)});
 
   WindowOptions options;
+  options.prefetch = !parser.isSet(noPrefetch);
   if (!parser.isSet(noLog))
     options.logPath = parser.isSet(log) ? parser.value(log)
                                         : QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) +

@@ -138,7 +138,7 @@ void MainWindow::onThumbBatchDone(size_t worker, quint64 generation) {
 }
 
 void MainWindow::prefetchAhead() {
-  if (!controller_ || tabs_->currentIndex() != kLatentTab) return;
+  if (!options_.prefetch || !controller_ || tabs_->currentIndex() != kLatentTab) return;
   std::vector<std::vector<RenderJob>> shares(thumbThreads_.size());
   for (size_t t = 0; t < arrows_.size(); ++t) {
     RenderJob job;

@@ -36,6 +36,7 @@ class SlidersPane;
 struct WindowOptions {
   QString logPath;        // empty: no interaction log
   QString landmarksPath;  // the design map's landmark store; empty: AppDataLocation/landmarks.sqlite
+  bool prefetch = true;   // make the shapes two steps ahead along every arrow once the thumbnails are done
 };
 
 class MainWindow : public QMainWindow {
