@@ -220,6 +220,44 @@ TEST_F(ExternalCliTest, GeometryNodesAdaptorDescribesTheExampleLampAsShipped) {
   }
 }
 
+// Vector and Boolean inputs (tests/models/data/make_boxy.py): three parameters and a count, read from the
+// object's modifier and set in the generator's; an unbounded Int input is refused unless held.
+TEST_F(ExternalCliTest, GeometryNodesAdaptorTakesVectorsAndBooleansAndHoldsUnboundedInputs) {
+  if (!blender_installed()) GTEST_SKIP() << "blender is not installed (scripts/setup installs it)";
+  const SplitResult built =
+      run_split(kBlender + std::string(PROCSPACE_SOURCE_DIR) + "/tests/models/data/make_boxy.py",
+                "-- " + path("boxy.blend"));
+  ASSERT_EQ(built.code, 0) << built.err;
+  const std::string describe = kBlender + kExternal + "/geonodes/geonodes.py -- describe " +
+                               path("boxy.blend") + " Boxy " + path("boxy.procspace.json");
+  const SplitResult unbounded = run_split(describe, "");
+  EXPECT_EQ(unbounded.code, 1);
+  EXPECT_TRUE(is_one_line(unbounded.err)) << unbounded.err;
+  EXPECT_NE(unbounded.err.find("input 'Seed' has no finite range"), std::string::npos) << unbounded.err;
+  const SplitResult held = run_split(describe, "--hold Seed");
+  ASSERT_EQ(held.code, 0) << held.err;
+  const nlohmann::json j = nlohmann::json::parse(slurp(path("boxy.procspace.json")));
+  ASSERT_EQ(j["parameters"].size(), 4u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(j["parameters"][i]["name"], std::string("offset_") + "xyz"[i]);
+    EXPECT_EQ(j["parameters"][i]["min"], -1.0);
+  }
+  EXPECT_EQ(j["parameters"][3]["name"], "tall");
+  EXPECT_EQ(j["parameters"][3]["prior"]["kind"], "count");
+  EXPECT_EQ(j["presets"][0]["values"],
+            nlohmann::json({{"offset_x", 0.5}, {"offset_y", 0.0}, {"offset_z", -0.5}, {"tall", 1.0}}));
+  ASSERT_EQ(run_procspace("generate --model-file " + path("boxy.procspace.json") +
+                          " --preset tall_box --out " + path("box.glb"))
+                .code,
+            0);
+  // Blender's (x, y, z) is glTF's (x, z, -y): the cube of 1 x 1 x 3 moved by (0.5, 0, -0.5).
+  const auto [lo, hi] = read_mesh(path("box.glb")).bounds();
+  EXPECT_NEAR(lo.x(), 0.0f, 1e-5f);
+  EXPECT_NEAR(hi.x(), 1.0f, 1e-5f);
+  EXPECT_NEAR(lo.y(), -2.0f, 1e-5f);
+  EXPECT_NEAR(hi.y(), 1.0f, 1e-5f);
+}
+
 TEST_F(ExternalCliTest, TheExampleNodeGroupRunsATinyPipeline) {
   if (!blender_installed()) GTEST_SKIP() << "blender is not installed (scripts/setup installs it)";
   expect_tiny_pipeline(kLamp, "lamp");

@@ -202,10 +202,8 @@ def serve_group(args):
                 value = bool(round(value))
             if component is None:
                 modifier[socket.identifier] = value
-            else:
-                vector = list(modifier.get(socket.identifier, socket.default_value))
-                vector[component] = value
-                modifier[socket.identifier] = vector
+            else:  # in place: a new list (of doubles) would be reset to the default by the modifier
+                modifier[socket.identifier][component] = value
         obj.update_tag()
         export_mesh(obj, out)
 
