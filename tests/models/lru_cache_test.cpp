@@ -37,7 +37,9 @@ TEST(LruCache, ThreadsAddAndFindAtOnce) {
       for (int i = 0; i < 1000; ++i) {
         cache.add(t * 1000 + i, i);
         const std::optional<int> hit = cache.find(t * 1000 + i);
-        if (hit) EXPECT_EQ(*hit, i);
+        if (hit) {
+          EXPECT_EQ(*hit, i);
+        }
       }
     });
   for (std::thread& t : threads) t.join();
