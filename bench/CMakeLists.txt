@@ -15,3 +15,10 @@ if(TARGET procspace_test_common)
   target_link_libraries(ctree_report PRIVATE procspace::features procspace::sampling procspace_test_common)
   set_target_properties(ctree_report PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
+
+# Study events logged per second, SQLite vs PostgreSQL (docs/BENCHMARKS.md); forks its writers.
+if(TARGET procspace_study)
+  add_executable(study_log_throughput study_log_throughput.cpp)
+  target_link_libraries(study_log_throughput PRIVATE procspace::study procspace::storage CLI11::CLI11 fmt::fmt)
+  set_target_properties(study_log_throughput PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()

@@ -1,4 +1,5 @@
-# The SQLite layer (SQLiteCpp) under the landmark store (sampling/kde) and the study database (study/).
+# The store interface under the landmark store (sampling/kde) and the study database (study/), with its two
+# engines: SQLite (SQLiteCpp) and PostgreSQL (libpqxx).
+pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)
 procspace_add_library(storage
-  PUBLIC_DEPS SQLiteCpp
-  PRIVATE_DEPS procspace::models fmt::fmt)
+  PRIVATE_DEPS SQLiteCpp PkgConfig::PQXX procspace::models fmt::fmt)

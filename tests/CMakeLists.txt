@@ -12,6 +12,7 @@ target_compile_definitions(procspace_test_common PUBLIC
 foreach(folder models storage features sampling train study explorer cli)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
   list(FILTER sources EXCLUDE REGEX "/features/qt_coexistence_test\\.cpp$")  # built alone below, with Qt6
+  list(FILTER sources EXCLUDE REGEX "_pg_test\\.cpp$")  # against a PostgreSQL server, built below
   if(sources AND TARGET procspace_${folder})
     add_executable(procspace_${folder}_tests ${sources})
     target_link_libraries(procspace_${folder}_tests PRIVATE procspace_test_common GTest::gtest_main
@@ -20,6 +21,27 @@ foreach(folder models storage features sampling train study explorer cli)
                          WORKING_DIRECTORY ${PROJECT_BINARY_DIR} PROPERTIES LABELS ${folder})
   endif()
 endforeach()
+
+# Against a real PostgreSQL 15 server: the fixture `postgres` starts a throw-away cluster
+# (tests/support/pg_cluster) before them and stops it after; they run one at a time (one test restarts it).
+file(GLOB pg_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_pg_test.cpp)
+if(pg_sources AND TARGET procspace_study)
+  set(pg_state ${PROJECT_BINARY_DIR}/test_out/postgres)
+  set(pg_cluster ${CMAKE_CURRENT_SOURCE_DIR}/support/pg_cluster)
+  add_executable(procspace_postgres_tests ${pg_sources})
+  target_include_directories(procspace_postgres_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support
+                                                             ${CMAKE_CURRENT_SOURCE_DIR}/study)
+  target_compile_definitions(procspace_postgres_tests PRIVATE PROCSPACE_PG_STATE="${pg_state}"
+                                                              PROCSPACE_PG_CLUSTER="${pg_cluster}")
+  target_link_libraries(procspace_postgres_tests PRIVATE procspace_test_common GTest::gtest_main
+                        procspace::study procspace::sampling procspace::storage fmt::fmt nlohmann_json::nlohmann_json)
+  add_test(NAME postgres.start COMMAND ${pg_cluster} start ${pg_state})
+  add_test(NAME postgres.stop COMMAND ${pg_cluster} stop ${pg_state})
+  set_tests_properties(postgres.start PROPERTIES FIXTURES_SETUP postgres LABELS postgres)
+  set_tests_properties(postgres.stop PROPERTIES FIXTURES_CLEANUP postgres LABELS postgres)
+  gtest_discover_tests(procspace_postgres_tests DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+                       PROPERTIES LABELS postgres FIXTURES_REQUIRED postgres RESOURCE_LOCK postgres)
+endif()
 
 # The renderer beside Qt6 Gui/OpenGL, which load glvnd's libOpenGL/libGL (DESIGN.md, last section).
 find_package(Qt6 QUIET COMPONENTS Gui OpenGL)

@@ -99,13 +99,17 @@ int runExplorer(QApplication& app) {
   QCommandLineOption bench("bench", "print latency figures measured in the running window and exit");
   QCommandLineOption studyFile("study", "run a user study's participant flow (docs/STUDY.md)", "STUDY.json");
   QCommandLineOption participant("participant", "with --study: resume this participant", "ID");
-  QCommandLineOption studyDb("study-db", "with --study: the study database (default STUDY.sqlite)", "FILE");
+  QCommandLineOption studyDb("study-db",
+                             "with --study: the study database, a file or a postgresql:// URI (default "
+                             "STUDY.sqlite)",
+                             "FILE|URI");
   parser.addOptions({session, log, noLog, screenshot, size, bench});
   parser.addOptions({studyFile, participant, studyDb});
   QCommandLineOption landmarks("landmarks",
-                               "the design map's landmark store (SQLite, seeded from the model's presets; "
-                               "default: the app data folder's landmarks.sqlite)",
-                               "FILE");
+                               "the design map's landmark store, an SQLite file or a postgresql:// URI "
+                               "(seeded from the model's presets; default: the app data folder's "
+                               "landmarks.sqlite)",
+                               "FILE|URI");
   QCommandLineOption tab("tab", "open on this interface: navigation, sliders or map", "NAME", "navigation");
   QCommandLineOption preset(
       "preset", "start at this preset's encoded latent point (default: the model's first preset)", "NAME");

@@ -21,11 +21,15 @@ StudyFlow::StudyFlow(study::StudyDb& db, const study::Study& s, const std::strin
     : db_(db), study_(s), groups_(study::groups(s)) {
   db_.bind(study_);
   if (participant_id.empty()) {
-    participant_.id = study::new_participant_id();
-    participant_.group_index = int(study::assign_group(db_.group_counts(groups_.size())));
-    participant_.group_name = groups_[size_t(participant_.group_index)].name;
-    participant_.created_ms = study::now_ms();
-    db_.add_participant(participant_);
+    // Counted and inserted in one claim: seats joining at once never take one group slot twice.
+    participant_ = *db_.claim_participant(
+        [&](const std::vector<study::ParticipantRow>& existing, study::ParticipantRow& row) {
+          row.id = study::new_participant_id();
+          row.group_index = int(study::assign_group(study::group_counts(existing, groups_.size())));
+          row.group_name = groups_[size_t(row.group_index)].name;
+          row.created_ms = study::now_ms();
+          return true;
+        });
     return;
   }
   const auto row = db_.participant(participant_id);
@@ -33,6 +37,9 @@ StudyFlow::StudyFlow(study::StudyDb& db, const study::Study& s, const std::strin
     throw ValidationError(fmt::format("{}: no participant {} in this study", db_.path(), participant_id));
   if (row->finished_ms >= 0)
     throw ValidationError(fmt::format("{}: participant {} has already finished", db_.path(), participant_id));
+  if (!db_.hold(participant_id))
+    throw ValidationError(
+        fmt::format("{}: participant {} is running on another seat", db_.path(), participant_id));
   if (row->group_index < 0 || size_t(row->group_index) >= groups_.size())
     throw ValidationError(fmt::format("{}: participant {} is in group {} of {}", db_.path(), participant_id,
                                       row->group_index, groups_.size()));

@@ -26,6 +26,7 @@
 #include "procspace/explorer/study_flow.hpp"
 #include "procspace/models/error.hpp"
 #include "procspace/models/output_check.hpp"
+#include "procspace/storage/database.hpp"
 #include "procspace/train/model_space.hpp"
 
 namespace procspace::explorer {
@@ -101,7 +102,10 @@ bool task_page(StudyFlow& flow, const QString& db_path, const QString& bundle,
   options.logPath = db_path;
   // The design map's landmarks belong to the study (seeded from the presets), not to the user's explorer.
   const QFileInfo db(db_path);
-  options.landmarksPath = db.absolutePath() + "/" + db.completeBaseName() + "-landmarks.sqlite";
+  const bool server =
+      storage::is_postgres_uri(db_path.toStdString());  // its landmark tables beside the study's
+  options.landmarksPath =
+      server ? db_path : db.absolutePath() + "/" + db.completeBaseName() + "-landmarks.sqlite";
   MainWindow window(options);
   const QString error = window.openBundle(bundle, true);
   if (!error.isEmpty()) throw Error(error.toStdString());
@@ -303,8 +307,9 @@ int run_study(const StudyRunOptions& options) {
                                 .arg(options.studyPath, QString::fromStdString(s->model), bundle,
                                      QString::fromStdString(space->model().name()))
                                 .toStdString());
-    check_outputs({{"--study", options.studyPath.toStdString()}, {"bundle", bundle.toStdString()}},
-                  {{"--study-db", db_path.toStdString()}});
+    check_outputs(
+        {{"--study", options.studyPath.toStdString()}, {"bundle", bundle.toStdString()}},
+        {{"--study-db", storage::is_postgres_uri(db_path.toStdString()) ? "" : db_path.toStdString()}});
     created_db = !QFileInfo::exists(db_path);
     db = std::make_unique<study::StudyDb>(db_path.toStdString());
     flow = std::make_unique<StudyFlow>(*db, *s, options.participant.toStdString());

@@ -9,11 +9,23 @@
 #include <set>
 
 #include "procspace/models/error.hpp"
-#include "procspace/storage/sqlite.hpp"
+#include "procspace/storage/database.hpp"
 
 namespace procspace::kde {
 namespace {
 
+using storage::checked_int;
+using storage::checked_text;
+
+// SQLite's DDL; storage::schema gives PostgreSQL's (docs/FORMATS.md).
+constexpr const char* kTables =
+    "CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);"
+    "CREATE TABLE IF NOT EXISTS landmarks (id INTEGER PRIMARY KEY AUTOINCREMENT, model TEXT NOT NULL,"
+    " spec_hash TEXT NOT NULL, params TEXT NOT NULL, source TEXT NOT NULL, name TEXT NOT NULL DEFAULT '',"
+    " created_unix INTEGER NOT NULL);"
+    "CREATE INDEX IF NOT EXISTS landmarks_by_model ON landmarks (model);"
+    "INSERT INTO meta (key, value) VALUES ('format', 'procspace-landmarks') ON CONFLICT DO NOTHING;"
+    "INSERT INTO meta (key, value) VALUES ('version', '1') ON CONFLICT DO NOTHING;";
 // The semantic layout (2009 §4.1), added after version 1: writers create it when missing, readers do not.
 constexpr const char* kLayoutTable =
     "CREATE TABLE IF NOT EXISTS layout (landmark_id INTEGER PRIMARY KEY, x REAL NOT NULL, y REAL NOT NULL,"
@@ -42,45 +54,48 @@ const char* to_string(LandmarkSource source) {
   return "user";
 }
 
-LandmarkStore::LandmarkStore(const std::string& path, StoreAccess access)
-    : file_(std::make_unique<storage::SqliteFile>(
-          path, access == StoreAccess::kReadOnly ? storage::Access::kReadOnly : storage::Access::kReadWrite,
-          fmt::format("landmark store '{}'", path))) {
-  // Looked at before anything is written: only a new, empty file gets the tables.
-  std::set<std::string> tables = file_->tables();
+LandmarkStore::LandmarkStore(const std::string& location, StoreAccess access)
+    : db_(storage::open_database(
+          location,
+          access == StoreAccess::kReadOnly ? storage::Access::kReadOnly : storage::Access::kReadWrite,
+          fmt::format("landmark store '{}'", storage::redacted(location)))) {
+  // Looked at before anything is written: only a new, empty file gets the tables (a PostgreSQL database
+  // may hold other tables, e.g. a study's; it gets them when it has neither meta nor landmarks).
+  std::set<std::string> tables = db_->tables();
+  const bool sqlite = db_->engine() == storage::Engine::kSqlite;
+  const bool fresh = sqlite ? tables.empty() : !tables.contains("meta") && !tables.contains("landmarks");
   // Rollback journal with full sync: a committed transaction survives a crash, an open one is undone.
-  constexpr const char* kJournal = "PRAGMA journal_mode=DELETE; PRAGMA synchronous=FULL;";
-  if (tables.empty() && !file_->read_only()) {
-    file_->exec(kJournal);
-    file_->transaction([&] {
-      file_->db().exec(
-          "CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);"
-          "CREATE TABLE IF NOT EXISTS landmarks (id INTEGER PRIMARY KEY AUTOINCREMENT, model TEXT NOT NULL,"
-          " spec_hash TEXT NOT NULL, params TEXT NOT NULL, source TEXT NOT NULL, name TEXT NOT NULL DEFAULT "
-          "'', created_unix INTEGER NOT NULL);"
-          "CREATE INDEX IF NOT EXISTS landmarks_by_model ON landmarks (model);"
-          "INSERT OR IGNORE INTO meta (key, value) VALUES ('format', 'procspace-landmarks');"
-          "INSERT OR IGNORE INTO meta (key, value) VALUES ('version', '1');");
+  const auto journal = [&] {
+    if (sqlite) db_->exec_script("PRAGMA journal_mode=DELETE; PRAGMA synchronous=FULL;");
+  };
+  if (fresh && !db_->read_only()) {
+    journal();
+    db_->transaction([&] {
+      db_->serialize("procspace schema");  // processes starting at once create the tables once
+      db_->exec_script(storage::schema(db_->engine(), kTables));
     });
-    tables = {"meta", "landmarks"};
+    tables.insert({"meta", "landmarks"});
   }
   if (!tables.contains("meta") || !tables.contains("landmarks"))
     throw FormatError(
-        fmt::format("{}: not a landmark database (it holds tables: {})", file_->what(),
+        fmt::format("{}: not a landmark database (it holds tables: {})", db_->what(),
                     tables.empty() ? std::string("none") : fmt::format("{}", fmt::join(tables, ", "))));
   std::string format, version;
-  file_->guard([&] {
-    SQLite::Statement q(file_->db(),
-                        "SELECT key, value FROM meta WHERE key IN ('format', 'version') ORDER BY key");
-    while (q.executeStep())
-      (q.getColumn(0).getString() == "format" ? format : version) = q.getColumn(1).getString();
-  });
+  const storage::Result meta =
+      db_->query("SELECT key, value FROM meta WHERE key IN ('format', 'version') ORDER BY key");
+  for (size_t i = 0; i < meta.size(); ++i)
+    (checked_text(meta.at(i, 0), db_->what()) == "format" ? format : version) =
+        checked_text(meta.at(i, 1), db_->what());
   if (format != "procspace-landmarks" || version != std::to_string(kLandmarkStoreVersion))
     throw FormatError(fmt::format("{}: format '{}' version '{}', expected procspace-landmarks {}",
-                                  file_->what(), format, version, kLandmarkStoreVersion));
-  if (!file_->read_only()) {
-    file_->exec(kJournal);
-    if (!tables.contains("layout")) file_->transaction([&] { file_->db().exec(kLayoutTable); });
+                                  db_->what(), format, version, kLandmarkStoreVersion));
+  if (!db_->read_only()) {
+    journal();
+    if (!tables.contains("layout"))
+      db_->transaction([&] {
+        db_->serialize("procspace schema");
+        db_->exec_script(storage::schema(db_->engine(), kLayoutTable));
+      });
   }
 }
 
@@ -89,31 +104,26 @@ LandmarkStore::~LandmarkStore() = default;
 int64_t LandmarkStore::insert(const ProceduralModel& model, const Params& raw, LandmarkSource source,
                               const std::string& name) {
   model.spec().validate(raw);
-  const int64_t now = now_unix();
-  SQLite::Statement s(
-      file_->db(),
-      "INSERT INTO landmarks (model, spec_hash, params, source, name, created_unix) VALUES (?,?,?,?,?,?)");
-  s.bind(1, model.name());
-  s.bind(2, model.spec().hash());
-  s.bind(3, nlohmann::json(raw).dump(-1, ' ', false, nlohmann::json::error_handler_t::strict));
-  s.bind(4, to_string(source));
-  s.bind(5, name);
-  s.bind(6, static_cast<int64_t>(now));
-  s.exec();
-  return file_->db().getLastInsertRowid();
+  const storage::Result r = db_->query(
+      "INSERT INTO landmarks (model, spec_hash, params, source, name, created_unix) VALUES (?,?,?,?,?,?) "
+      "RETURNING id",
+      {model.name(), model.spec().hash(),
+       nlohmann::json(raw).dump(-1, ' ', false, nlohmann::json::error_handler_t::strict),
+       std::string(to_string(source)), name, now_unix()});
+  return checked_int(r.at(0, 0), db_->what());
 }
 
 int64_t LandmarkStore::add(const ProceduralModel& model, const Params& raw, LandmarkSource source,
                            const std::string& name) {
   int64_t id = 0;
-  file_->transaction([&] { id = insert(model, raw, source, name); });
+  db_->transaction([&] { id = insert(model, raw, source, name); });
   return id;
 }
 
 std::vector<int64_t> LandmarkStore::add_all(const ProceduralModel& model, const std::vector<Params>& raws,
                                             LandmarkSource source) {
   std::vector<int64_t> ids;
-  file_->transaction([&] {
+  db_->transaction([&] {
     for (const Params& raw : raws) ids.push_back(insert(model, raw, source, ""));
   });
   return ids;
@@ -121,16 +131,14 @@ std::vector<int64_t> LandmarkStore::add_all(const ProceduralModel& model, const 
 
 size_t LandmarkStore::seed_presets(const ProceduralModel& model) {
   size_t added = 0;
-  file_->transaction([&] {
+  db_->transaction([&] {
+    db_->serialize("procspace presets " + model.name());  // two processes seeding at once add them once
     for (const Preset& preset : model.presets()) {
-      SQLite::Statement q(file_->db(),
-                          "SELECT COUNT(*) FROM landmarks WHERE model = ? AND spec_hash = ? AND source = "
-                          "'preset' AND name = ?");
-      q.bind(1, model.name());
-      q.bind(2, model.spec().hash());
-      q.bind(3, preset.name);
-      q.executeStep();
-      if (q.getColumn(0).getInt64() > 0) continue;
+      const storage::Result q = db_->query(
+          "SELECT COUNT(*) FROM landmarks WHERE model = ? AND spec_hash = ? AND source = 'preset' AND name = "
+          "?",
+          {model.name(), model.spec().hash(), preset.name});
+      if (checked_int(q.at(0, 0), db_->what()) > 0) continue;
       insert(model, model.spec().from_map(preset.values), LandmarkSource::kPreset, preset.name);
       ++added;
     }
@@ -139,49 +147,48 @@ size_t LandmarkStore::seed_presets(const ProceduralModel& model) {
 }
 
 std::vector<StoredLandmark> LandmarkStore::list(const ProceduralModel& model) const {
-  return file_->guard([&] {
-    SQLite::Statement q(
-        file_->db(),
-        "SELECT id, model, spec_hash, params, source, name, created_unix FROM landmarks WHERE model = ? "
-        "ORDER BY id");
-    q.bind(1, model.name());
-    std::vector<StoredLandmark> out;
-    const std::string hash = model.spec().hash();
-    while (q.executeStep()) {
-      StoredLandmark l;
-      l.id = q.getColumn(0).getInt64();
-      l.model = q.getColumn(1).getString();
-      l.spec_hash = q.getColumn(2).getString();
-      if (l.spec_hash != hash)
+  const storage::Result q = db_->query(
+      "SELECT id, model, spec_hash, params, source, name, created_unix FROM landmarks WHERE model = ? ORDER "
+      "BY "
+      "id",
+      {model.name()});
+  std::vector<StoredLandmark> out;
+  const std::string hash = model.spec().hash();
+  for (size_t i = 0; i < q.size(); ++i) {
+    StoredLandmark l;
+    l.id = checked_int(q.at(i, 0), fmt::format("{}: landmark row", db_->what()));
+    const std::string what = fmt::format("landmark row {}", l.id);
+    l.model = checked_text(q.at(i, 1), what);
+    l.spec_hash = checked_text(q.at(i, 2), what);
+    if (l.spec_hash != hash)
+      throw FormatError(
+          fmt::format("landmark row {} (model '{}'): spec hash {} does not match the model's {}", l.id,
+                      l.model, l.spec_hash, hash));
+    const nlohmann::json j = nlohmann::json::parse(checked_text(q.at(i, 3), what), nullptr, false);
+    if (j.is_discarded() || !j.is_array())
+      throw FormatError(
+          fmt::format("landmark row {} (model '{}'): params are not a JSON array", l.id, l.model));
+    if (j.size() != model.spec().size())
+      throw FormatError(fmt::format("landmark row {} (model '{}'): {} parameters, the spec has {}", l.id,
+                                    l.model, j.size(), model.spec().size()));
+    for (size_t s = 0; s < j.size(); ++s) {
+      if (!j[s].is_number() || !std::isfinite(j[s].get<double>()))
         throw FormatError(
-            fmt::format("landmark row {} (model '{}'): spec hash {} does not match the model's {}", l.id,
-                        l.model, l.spec_hash, hash));
-      const nlohmann::json j = nlohmann::json::parse(q.getColumn(3).getString(), nullptr, false);
-      if (j.is_discarded() || !j.is_array())
-        throw FormatError(
-            fmt::format("landmark row {} (model '{}'): params are not a JSON array", l.id, l.model));
-      if (j.size() != model.spec().size())
-        throw FormatError(fmt::format("landmark row {} (model '{}'): {} parameters, the spec has {}", l.id,
-                                      l.model, j.size(), model.spec().size()));
-      for (size_t s = 0; s < j.size(); ++s) {
-        if (!j[s].is_number() || !std::isfinite(j[s].get<double>()))
-          throw FormatError(
-              fmt::format("landmark row {} (model '{}'): parameter '{}' is {}, not a finite number", l.id,
-                          l.model, model.spec()[s].name, j[s].dump()));
-        l.raw.push_back(j[s].get<double>());
-      }
-      try {
-        model.spec().validate(l.raw);
-      } catch (const ParamError& e) {
-        throw ParamError(fmt::format("landmark row {} (model '{}'): {}", l.id, l.model, e.what()));
-      }
-      l.source = parse_source(q.getColumn(4).getString(), l.id);
-      l.name = q.getColumn(5).getString();
-      l.created_unix = q.getColumn(6).getInt64();
-      out.push_back(std::move(l));
+            fmt::format("landmark row {} (model '{}'): parameter '{}' is {}, not a finite number", l.id,
+                        l.model, model.spec()[s].name, j[s].dump()));
+      l.raw.push_back(j[s].get<double>());
     }
-    return out;
-  });
+    try {
+      model.spec().validate(l.raw);
+    } catch (const ParamError& e) {
+      throw ParamError(fmt::format("landmark row {} (model '{}'): {}", l.id, l.model, e.what()));
+    }
+    l.source = parse_source(checked_text(q.at(i, 4), what), l.id);
+    l.name = checked_text(q.at(i, 5), what);
+    l.created_unix = checked_int(q.at(i, 6), what);
+    out.push_back(std::move(l));
+  }
+  return out;
 }
 
 Eigen::MatrixXd LandmarkStore::normalized(const ProceduralModel& model) const {
@@ -196,74 +203,56 @@ Eigen::MatrixXd LandmarkStore::normalized(const ProceduralModel& model) const {
 }
 
 void LandmarkStore::remove(int64_t id) {
-  int removed = 0;
-  file_->transaction([&] {
-    SQLite::Statement s(file_->db(), "DELETE FROM landmarks WHERE id = ?");
-    s.bind(1, id);
-    removed = s.exec();
-    SQLite::Statement l(file_->db(), "DELETE FROM layout WHERE landmark_id = ?");
-    l.bind(1, id);
-    l.exec();
+  int64_t removed = 0;
+  db_->transaction([&] {
+    removed = db_->execute("DELETE FROM landmarks WHERE id = ?", {id});
+    db_->execute("DELETE FROM layout WHERE landmark_id = ?", {id});
   });
   if (removed == 0) throw ParamError(fmt::format("landmark store: no landmark with id {}", id));
 }
 
 std::map<int64_t, Eigen::Vector2d> LandmarkStore::layout(const ProceduralModel& model) const {
   std::map<int64_t, Eigen::Vector2d> out;
-  if (!file_->tables().contains("layout")) return out;  // a store from before the layout, opened read-only
-  file_->guard([&] {
-    SQLite::Statement q(
-        file_->db(),
-        "SELECT layout.landmark_id, layout.x, layout.y FROM layout JOIN landmarks ON "
-        "landmarks.id = layout.landmark_id WHERE landmarks.model = ? ORDER BY layout.landmark_id");
-    q.bind(1, model.name());
-    while (q.executeStep()) {
-      const int64_t id = q.getColumn(0).getInt64();
-      const SQLite::Column x = q.getColumn(1), y = q.getColumn(2);
-      const bool numbers = (x.isFloat() || x.isInteger()) && (y.isFloat() || y.isInteger());
-      if (!numbers || !std::isfinite(x.getDouble()) || !std::isfinite(y.getDouble()))
-        throw FormatError(fmt::format("{}: layout row of landmark {}: position is not two finite numbers",
-                                      file_->what(), id));
-      out.emplace(id, Eigen::Vector2d(x.getDouble(), y.getDouble()));
-    }
-  });
+  if (!db_->tables().contains("layout")) return out;  // a store from before the layout, opened read-only
+  const storage::Result q = db_->query(
+      "SELECT layout.landmark_id, layout.x, layout.y FROM layout JOIN landmarks ON landmarks.id = "
+      "layout.landmark_id WHERE landmarks.model = ? ORDER BY layout.landmark_id",
+      {model.name()});
+  for (size_t i = 0; i < q.size(); ++i) {
+    const int64_t id = checked_int(q.at(i, 0), fmt::format("{}: layout row", db_->what()));
+    const auto number = [](const storage::Value& v) {
+      return std::holds_alternative<double>(v) || std::holds_alternative<int64_t>(v);
+    };
+    const storage::Field x = q.at(i, 1), y = q.at(i, 2);
+    const std::string what = fmt::format("{}: layout row of landmark {}", db_->what(), id);
+    if (!number(x.value) || !number(y.value) || !std::isfinite(storage::checked_real(x, what)) ||
+        !std::isfinite(storage::checked_real(y, what)))
+      throw FormatError(fmt::format("{}: position is not two finite numbers", what));
+    out.emplace(id, Eigen::Vector2d(storage::checked_real(x, what), storage::checked_real(y, what)));
+  }
   return out;
 }
 
 void LandmarkStore::set_layout(int64_t id, const Eigen::Vector2d& position) {
   if (!position.allFinite())
     throw ParamError(fmt::format("landmark store: layout position of landmark {} is not finite", id));
-  file_->transaction([&] {
-    SQLite::Statement q(file_->db(), "SELECT COUNT(*) FROM landmarks WHERE id = ?");
-    q.bind(1, id);
-    q.executeStep();
-    if (q.getColumn(0).getInt64() == 0)
+  db_->transaction([&] {
+    if (db_->query("SELECT 1 FROM landmarks WHERE id = ?", {id}).empty())
       throw ParamError(fmt::format("landmark store: no landmark with id {}", id));
-    SQLite::Statement s(file_->db(),
-                        "INSERT OR REPLACE INTO layout (landmark_id, x, y, moved_unix) VALUES (?,?,?,?)");
-    s.bind(1, id);
-    s.bind(2, position.x());
-    s.bind(3, position.y());
-    s.bind(4, now_unix());
-    s.exec();
+    db_->execute(
+        "INSERT INTO layout (landmark_id, x, y, moved_unix) VALUES (?,?,?,?) ON CONFLICT (landmark_id) DO "
+        "UPDATE SET x = excluded.x, y = excluded.y, moved_unix = excluded.moved_unix",
+        {id, position.x(), position.y(), now_unix()});
   });
 }
 
 void LandmarkStore::clear_layout(int64_t id) {
-  file_->transaction([&] {
-    SQLite::Statement s(file_->db(), "DELETE FROM layout WHERE landmark_id = ?");
-    s.bind(1, id);
-    s.exec();
-  });
+  db_->transaction([&] { db_->execute("DELETE FROM layout WHERE landmark_id = ?", {id}); });
 }
 
 size_t LandmarkStore::count(const std::string& model) const {
-  return file_->guard([&] {
-    SQLite::Statement q(file_->db(), "SELECT COUNT(*) FROM landmarks WHERE model = ?");
-    q.bind(1, model);
-    q.executeStep();
-    return static_cast<size_t>(q.getColumn(0).getInt64());
-  });
+  const storage::Result q = db_->query("SELECT COUNT(*) FROM landmarks WHERE model = ?", {model});
+  return static_cast<size_t>(checked_int(q.at(0, 0), db_->what()));
 }
 
 }  // namespace procspace::kde

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include "procspace/models/procedural_model.hpp"
 #include "procspace/sampling/kde/design_map.hpp"
@@ -338,23 +339,33 @@ SimulationSummary simulate_study(StudyDb& db, const Study& study, const std::str
   size_t index = 0;
   for (const ParticipantRow& row : simulated) {
     ++index;
-    if (row.finished_ms >= 0) continue;
+    // Another process may run it (a seat of a PostgreSQL study); once held, it is unfinished or done.
+    if (row.finished_ms >= 0 || !db.hold(row.id)) continue;
+    const std::optional<ParticipantRow> now = db.participant(row.id);
+    if (!now || now->finished_ms >= 0) continue;
     if (options.progress) options.progress(index, total);
-    Participant(context, db, row, summary).run();
+    Participant(context, db, *now, summary).run();
     ++summary.participants_resumed;
   }
   const int64_t epoch = db.epoch_ms();
-  for (size_t i = simulated.size(); i < participants; ++i) {
-    ParticipantRow row;
+  // Participant i (0-based) is the same wherever it runs: its id, seed and clock come from i, its group
+  // from the participants before it, and each i is claimed once however many processes add participants.
+  const auto next = [&](const std::vector<ParticipantRow>& existing, ParticipantRow& row) {
+    const size_t i = size_t(
+        std::count_if(existing.begin(), existing.end(), [](const ParticipantRow& p) { return p.simulated; }));
+    if (i >= participants) return false;
     row.id = fmt::format("sim-{:04d}", i + 1);
-    row.group_index = int(assign_group(db.group_counts(context.groups.size())));
+    row.group_index = int(assign_group(group_counts(existing, context.groups.size())));
     row.group_name = context.groups[size_t(row.group_index)].name;
     row.simulated = true;
     row.seed = splitmix(options.seed, i);
     row.created_ms = epoch + int64_t(i) * 3600 * 1000;  // one simulated participant an hour
-    db.add_participant(row);
-    if (options.progress) options.progress(i + 1, total);
-    Participant(context, db, row, summary).run();
+    index = i + 1;
+    return true;
+  };
+  while (const std::optional<ParticipantRow> row = db.claim_participant(next)) {
+    if (options.progress) options.progress(index, total);
+    Participant(context, db, *row, summary).run();
     ++summary.participants_added;
   }
   return summary;

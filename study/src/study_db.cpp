@@ -13,7 +13,7 @@
 #include "procspace/models/error.hpp"
 #include "procspace/models/json_read.hpp"
 #include "procspace/models/procedural_model.hpp"
-#include "procspace/storage/sqlite.hpp"
+#include "procspace/storage/database.hpp"
 
 namespace procspace::study {
 namespace {
@@ -22,6 +22,8 @@ using storage::checked_int;
 using storage::checked_optional_int;
 using storage::checked_optional_text;
 using storage::checked_text;
+using storage::Engine;
+using storage::Value;
 
 // A JSON array of finite numbers in [min, max] (empty text: none). Throws FormatError naming `what`.
 template <class T>
@@ -58,25 +60,37 @@ TaskKind kind_column(const std::string& name, const std::string& what) {
   throw FormatError(fmt::format("{}: unknown task kind \"{}\" (design, replicate)", what, name));
 }
 
+// Ties of created_ms in insertion order: SQLite's rowid; PostgreSQL has none, the id decides.
+const char* insertion_order(const storage::Database& db) {
+  return db.engine() == Engine::kSqlite ? "rowid" : "id";
+}
+
+std::string row_name(const Value& v) {
+  if (const auto* n = std::get_if<int64_t>(&v)) return std::to_string(*n);
+  if (const auto* s = std::get_if<std::string>(&v)) return *s;
+  return "?";
+}
+
 // The rows of a participant's table (tasks, answers) in participant order: `columns` starts with
-// t.participant_id; read(s, row, r) fills the rest of r and returns how it names the row in errors.
-// Throws FormatError for a row whose participant does not exist (an orphan).
+// t.participant_id; read(s, i, row, r) fills the rest of r from s's row i and returns how it names the row in
+// errors. Throws FormatError for a row whose participant does not exist (an orphan).
 template <class Row, class Read>
-std::vector<Row> participant_rows(const SQLite::Database& db, const std::string& path,
+std::vector<Row> participant_rows(const storage::Database& db, const std::string& path,
                                   const std::string& table, const std::string& columns,
                                   const std::string& order, const char* noun, Read read) {
-  SQLite::Statement s(db, fmt::format("SELECT {}, p.id, t.rowid FROM {} t LEFT JOIN participants p ON p.id = "
-                                      "t.participant_id ORDER BY p.created_ms, p.rowid, {}",
-                                      columns, table, order));
-  const int n = s.getColumnCount();
+  const storage::Result s =
+      db.query(fmt::format("SELECT {}, p.id, t.{} FROM {} t LEFT JOIN participants p ON p.id = "
+                           "t.participant_id ORDER BY p.created_ms, p.{}, {}",
+                           columns, db.row_id(), table, insertion_order(db), order));
+  const size_t n = s.columns.size();
   std::vector<Row> out;
-  while (s.executeStep()) {
+  for (size_t i = 0; i < s.size(); ++i) {
     const std::string row =
-        fmt::format("study database {}: {} row {}", path, table, s.getColumn(n - 1).getInt64());
+        fmt::format("study database {}: {} row {}", path, table, row_name(s.rows[i][n - 1]));
     Row r;
-    r.participant_id = checked_text(s.getColumn(0), row);
-    const std::string what = read(s, row, r);
-    if (checked_optional_text(s.getColumn(n - 2), what) != r.participant_id)
+    r.participant_id = checked_text(s.at(i, 0), row);
+    const std::string what = read(s, i, row, r);
+    if (checked_optional_text(s.at(i, n - 2), what) != r.participant_id)
       throw FormatError(
           fmt::format("{}: no participant {} exists (an orphan {})", what, r.participant_id, noun));
     out.push_back(std::move(r));
@@ -88,6 +102,7 @@ std::vector<Row> participant_rows(const SQLite::Database& db, const std::string&
 const std::set<std::string> kStudyTables{"study_meta", "participants", "tasks", "answers", "interactions"};
 const std::set<std::string> kLogTables{"interactions", "sqlite_sequence"};
 
+// SQLite's DDL; storage::schema gives PostgreSQL's (docs/FORMATS.md shows both).
 constexpr const char* kSchema = R"(
 CREATE TABLE IF NOT EXISTS study_meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS participants (id TEXT PRIMARY KEY, group_index INTEGER NOT NULL,
@@ -129,63 +144,72 @@ std::string new_participant_id() {
 namespace {
 
 // study_meta's value for key, if any.
-std::optional<std::string> meta_value(const SQLite::Database& db, const char* key) {
-  SQLite::Statement get(db, "SELECT value FROM study_meta WHERE key = ?");
-  get.bind(1, key);
-  if (!get.executeStep()) return std::nullopt;
-  return get.getColumn(0).getString();
+std::optional<std::string> meta_value(const storage::Database& db, const char* key) {
+  const storage::Result r = db.query("SELECT value FROM study_meta WHERE key = ?", {std::string(key)});
+  if (r.empty()) return std::nullopt;
+  return checked_text(r.at(0, 0), fmt::format("{}: study_meta {}", db.what(), key));
+}
+
+std::string seat_key(const std::string& participant_id) {
+  return "procspace participant " + participant_id;
 }
 
 }  // namespace
 
-StudyDb::StudyDb(const std::string& path, DbAccess access)
-    : path_(path),
-      file_(std::make_unique<storage::SqliteFile>(
-          path, access == DbAccess::kReadOnly ? storage::Access::kReadOnly : storage::Access::kReadWrite,
-          fmt::format("study database {}", path))) {
+StudyDb::StudyDb(const std::string& location, DbAccess access)
+    : path_(storage::redacted(location)),
+      db_(storage::open_database(
+          location, access == DbAccess::kReadOnly ? storage::Access::kReadOnly : storage::Access::kReadWrite,
+          fmt::format("study database {}", path_))) {
   const auto check_version = [&](const std::string& v) {
     if (v != std::to_string(kStudyDbVersion))
       throw FormatError(fmt::format("study database {}: schema version {} (this build reads {})", path_, v,
                                     kStudyDbVersion));
   };
-  // Looked at before anything is written: garbage fails here, another database is refused untouched.
-  const std::set<std::string> tables = file_->tables();
+  // Looked at before anything is written: garbage fails here, another SQLite database is refused untouched
+  // (a PostgreSQL database may hold other tables, e.g. a landmark store's).
+  const std::set<std::string> tables = db_->tables();
   const bool log_only = std::includes(kLogTables.begin(), kLogTables.end(), tables.begin(), tables.end());
-  if (!tables.contains("study_meta") && (file_->read_only() || !log_only))
+  const bool sqlite = db_->engine() == Engine::kSqlite;
+  if (!tables.contains("study_meta") && (db_->read_only() || (sqlite && !log_only)))
     throw FormatError(
         fmt::format("study database {}: not a study database (no study_meta table; it holds tables: {})",
                     path_, join_names(tables)));
-  if (file_->read_only()) {
+  if (db_->read_only()) {
     for (const std::string& table : kStudyTables)
       if (!tables.contains(table))
         throw FormatError(fmt::format("study database {}: the {} table is missing", path_, table));
-    const std::set<std::string> columns = file_->columns("interactions");
+    const std::set<std::string> columns = db_->columns("interactions");
     for (const char* column : {"participant_id", "task_index", "seq"})
       if (!columns.contains(column))
         throw FormatError(fmt::format(
             "study database {}: interactions has no {} column (a log from an older build: open it "
             "read-write once)",
             path_, column));
-    check_version(file_->guard([&] { return meta_value(file_->db(), "schema_version"); }).value_or("(none)"));
+    check_version(meta_value(*db_, "schema_version").value_or("(none)"));
     return;
   }
-  file_->exec("PRAGMA journal_mode=WAL");
-  file_->exec("PRAGMA synchronous=FULL");  // a committed row survives power loss, not only a killed process
-  file_->transaction([&] {
-    file_->db().exec(kSchema);
+  if (sqlite) {
+    db_->exec_script("PRAGMA journal_mode=WAL");
+    db_->exec_script("PRAGMA synchronous=FULL");  // a committed row survives power loss, not only a kill
+  }
+  db_->transaction([&] {
+    db_->serialize("procspace schema");  // seats starting at once create the tables once
+    db_->exec_script(storage::schema(db_->engine(), kSchema));
     // An interaction log written before the study columns existed gains them.
-    const std::set<std::string> columns = file_->columns("interactions");
+    const std::set<std::string> columns = db_->columns("interactions");
     for (const char* column : {"participant_id TEXT", "task_index INTEGER", "seq INTEGER"})
       if (!columns.contains(std::string(column).substr(0, std::string(column).find(' '))))
-        file_->db().exec(fmt::format("ALTER TABLE interactions ADD COLUMN {}", column));
-    file_->db().exec(
+        db_->exec_script(
+            storage::schema(db_->engine(), fmt::format("ALTER TABLE interactions ADD COLUMN {}", column)));
+    db_->exec_script(
         "CREATE UNIQUE INDEX IF NOT EXISTS interactions_task_seq ON interactions (participant_id, "
         "task_index, seq)");
-    if (const auto v = meta_value(file_->db(), "schema_version"))
+    if (const auto v = meta_value(*db_, "schema_version"))
       check_version(*v);
     else
-      file_->db().exec(fmt::format("INSERT INTO study_meta (key, value) VALUES ('schema_version', '{}')",
-                                   kStudyDbVersion));
+      db_->execute("INSERT INTO study_meta (key, value) VALUES ('schema_version', ?)",
+                   {std::to_string(kStudyDbVersion)});
   });
 }
 
@@ -194,34 +218,32 @@ StudyDb::~StudyDb() = default;
 void StudyDb::bind(const Study& study) {
   study.validate();
   const std::string text = to_json(study);
-  file_->transaction([&] {
-    if (const auto bound = meta_value(file_->db(), "study")) {
+  db_->transaction([&] {
+    db_->serialize("procspace study_meta");
+    if (const auto bound = meta_value(*db_, "study")) {
       if (*bound != text)
         throw ValidationError(fmt::format(
             "study database {} already holds study \"{}\"; use a new database for a different study", path_,
             parse_study(*bound, path_).name));
       return;
     }
-    SQLite::Statement put(file_->db(),
-                          "INSERT INTO study_meta (key, value) VALUES ('study', ?), ('epoch_ms', ?)");
-    put.bind(1, text);
-    put.bind(2, std::to_string(now_ms()));
-    put.exec();
+    db_->execute("INSERT INTO study_meta (key, value) VALUES ('study', ?), ('epoch_ms', ?)",
+                 {text, std::to_string(now_ms())});
   });
 }
 
 bool StudyDb::has_study() const {
-  return file_->guard([&] { return meta_value(file_->db(), "study").has_value(); });
+  return meta_value(*db_, "study").has_value();
 }
 
 Study StudyDb::study() const {
-  const auto text = file_->guard([&] { return meta_value(file_->db(), "study"); });
+  const auto text = meta_value(*db_, "study");
   if (!text) throw FormatError(fmt::format("study database {}: no study is bound to it", path_));
   return parse_study(*text, path_ + " (study_meta.study)");
 }
 
 int64_t StudyDb::epoch_ms() const {
-  const auto text = file_->guard([&] { return meta_value(file_->db(), "epoch_ms"); });
+  const auto text = meta_value(*db_, "epoch_ms");
   if (!text) throw FormatError(fmt::format("study database {}: no study is bound to it", path_));
   try {
     size_t used = 0;
@@ -233,48 +255,60 @@ int64_t StudyDb::epoch_ms() const {
                                 path_, *text));
 }
 
+void StudyDb::insert_participant(const ParticipantRow& row) {
+  if (!db_->query("SELECT 1 FROM participants WHERE id = ?", {row.id}).empty())
+    throw ValidationError(fmt::format("study database {}: participant {} already exists", path_, row.id));
+  db_->execute(
+      "INSERT INTO participants (id, group_index, group_name, simulated, seed, created_ms, finished_ms) "
+      "VALUES (?, ?, ?, ?, ?, ?, NULL)",
+      {row.id, int64_t(row.group_index), row.group_name, int64_t(row.simulated), int64_t(row.seed),
+       row.created_ms});
+}
+
 void StudyDb::add_participant(const ParticipantRow& row) {
-  file_->transaction([&] {
-    SQLite::Statement exists(file_->db(), "SELECT 1 FROM participants WHERE id = ?");
-    exists.bind(1, row.id);
-    if (exists.executeStep())
-      throw ValidationError(fmt::format("study database {}: participant {} already exists", path_, row.id));
-    SQLite::Statement put(
-        file_->db(),
-        "INSERT INTO participants (id, group_index, group_name, simulated, seed, created_ms, "
-        "finished_ms) VALUES (?, ?, ?, ?, ?, ?, NULL)");
-    put.bind(1, row.id);
-    put.bind(2, row.group_index);
-    put.bind(3, row.group_name);
-    put.bind(4, int(row.simulated));
-    put.bind(5, int64_t(row.seed));
-    put.bind(6, row.created_ms);
-    put.exec();
+  db_->transaction([&] { insert_participant(row); });
+}
+
+std::optional<ParticipantRow> StudyDb::claim_participant(const ClaimFill& fill) {
+  std::optional<ParticipantRow> claimed;
+  db_->transaction([&] {
+    db_->serialize("procspace participants");
+    ParticipantRow row;
+    if (!fill(participants(), row)) return;
+    insert_participant(row);
+    if (!db_->try_hold(seat_key(row.id)))
+      throw ValidationError(
+          fmt::format("study database {}: participant {} is held by another seat", path_, row.id));
+    claimed = row;
   });
+  return claimed;
+}
+
+bool StudyDb::hold(const std::string& participant_id) {
+  return db_->try_hold(seat_key(participant_id));
 }
 
 std::vector<ParticipantRow> StudyDb::participants() const {
-  return file_->guard([&] {
-    SQLite::Statement s(file_->db(),
-                        "SELECT rowid, id, group_index, group_name, simulated, seed, created_ms, finished_ms "
-                        "FROM participants ORDER BY created_ms, rowid");
-    std::vector<ParticipantRow> out;
-    while (s.executeStep()) {
-      const std::string row =
-          fmt::format("study database {}: participants row {}", path_, s.getColumn(0).getInt64());
-      ParticipantRow r;
-      r.id = checked_text(s.getColumn(1), row);
-      const std::string what = fmt::format("{} (participant {})", row, r.id);
-      r.group_index = int(checked_int(s.getColumn(2), what, 0, std::numeric_limits<int>::max()));
-      r.group_name = checked_text(s.getColumn(3), what);
-      r.simulated = checked_int(s.getColumn(4), what, 0, 1) != 0;
-      r.seed = uint64_t(checked_int(s.getColumn(5), what));
-      r.created_ms = checked_int(s.getColumn(6), what, 0);
-      r.finished_ms = checked_optional_int(s.getColumn(7), what, 0).value_or(-1);
-      out.push_back(r);
-    }
-    return out;
-  });
+  const storage::Result s = db_->query(fmt::format(
+      "SELECT {}, id, group_index, group_name, simulated, seed, created_ms, finished_ms FROM participants "
+      "ORDER BY created_ms, {}",
+      db_->row_id(), insertion_order(*db_)));
+  std::vector<ParticipantRow> out;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const std::string row =
+        fmt::format("study database {}: participants row {}", path_, row_name(s.rows[i][0]));
+    ParticipantRow r;
+    r.id = checked_text(s.at(i, 1), row);
+    const std::string what = fmt::format("{} (participant {})", row, r.id);
+    r.group_index = int(checked_int(s.at(i, 2), what, 0, std::numeric_limits<int>::max()));
+    r.group_name = checked_text(s.at(i, 3), what);
+    r.simulated = checked_int(s.at(i, 4), what, 0, 1) != 0;
+    r.seed = uint64_t(checked_int(s.at(i, 5), what));
+    r.created_ms = checked_int(s.at(i, 6), what, 0);
+    r.finished_ms = checked_optional_int(s.at(i, 7), what, 0).value_or(-1);
+    out.push_back(r);
+  }
+  return out;
 }
 
 std::optional<ParticipantRow> StudyDb::participant(const std::string& id) const {
@@ -284,54 +318,37 @@ std::optional<ParticipantRow> StudyDb::participant(const std::string& id) const 
 }
 
 void StudyDb::finish_participant(const std::string& id, int64_t finished_ms) {
-  file_->transaction([&] {
-    SQLite::Statement s(file_->db(),
-                        "UPDATE participants SET finished_ms = ? WHERE id = ? AND finished_ms IS NULL");
-    s.bind(1, finished_ms);
-    s.bind(2, id);
-    s.exec();
+  db_->transaction([&] {
+    db_->execute("UPDATE participants SET finished_ms = ? WHERE id = ? AND finished_ms IS NULL",
+                 {finished_ms, id});
   });
 }
 
 std::vector<size_t> StudyDb::group_counts(size_t groups) const {
-  std::vector<size_t> counts(groups, 0);
-  for (const ParticipantRow& r : participants())
-    if (r.group_index >= 0 && size_t(r.group_index) < groups) ++counts[size_t(r.group_index)];
-  return counts;
+  return study::group_counts(participants(), groups);
 }
 
 void StudyDb::start_task(const TaskRow& row) {
-  file_->transaction([&] {
-    SQLite::Statement s(
-        file_->db(),
-        "INSERT OR IGNORE INTO tasks (participant_id, task_index, kind, interface, label, started_ms) "
-        "VALUES (?, ?, ?, ?, ?, ?)");
-    s.bind(1, row.participant_id);
-    s.bind(2, row.task_index);
-    s.bind(3, to_string(row.kind));
-    s.bind(4, to_string(row.interface));
-    s.bind(5, row.label);
-    s.bind(6, row.started_ms);
-    s.exec();
+  db_->transaction([&] {
+    db_->execute(
+        "INSERT INTO tasks (participant_id, task_index, kind, interface, label, started_ms) VALUES (?, ?, ?, "
+        "?, ?, ?) ON CONFLICT DO NOTHING",
+        {row.participant_id, int64_t(row.task_index), std::string(to_string(row.kind)),
+         std::string(to_string(row.interface)), row.label, row.started_ms});
   });
 }
 
 void StudyDb::end_task(const std::string& participant_id, int task_index, int64_t ended_ms,
                        const std::vector<double>& final_params, const std::vector<float>& final_latent,
                        int satisfied, bool timed_out) {
-  file_->transaction([&] {
-    SQLite::Statement s(
-        file_->db(),
+  db_->transaction([&] {
+    const int64_t changed = db_->execute(
         "UPDATE tasks SET ended_ms = ?, final_params = ?, final_latent = ?, satisfied = ?, timed_out = ? "
-        "WHERE participant_id = ? AND task_index = ? AND ended_ms IS NULL");
-    s.bind(1, ended_ms);
-    s.bind(2, nlohmann::json(final_params).dump());
-    s.bind(3, nlohmann::json(final_latent).dump());
-    if (satisfied >= 0) s.bind(4, satisfied);  // unbound: NULL
-    s.bind(5, int(timed_out));
-    s.bind(6, participant_id);
-    s.bind(7, task_index);
-    if (s.exec() != 1)
+        "WHERE participant_id = ? AND task_index = ? AND ended_ms IS NULL",
+        {ended_ms, nlohmann::json(final_params).dump(), nlohmann::json(final_latent).dump(),
+         satisfied >= 0 ? Value(int64_t(satisfied)) : Value(), int64_t(timed_out), participant_id,
+         int64_t(task_index)});
+    if (changed != 1)
       throw ValidationError(
           fmt::format("study database {}: participant {} task {} is not started or already ended", path_,
                       participant_id, task_index));
@@ -339,35 +356,33 @@ void StudyDb::end_task(const std::string& participant_id, int task_index, int64_
 }
 
 std::vector<TaskRow> StudyDb::tasks() const {
-  return file_->guard([&] {
-    return participant_rows<TaskRow>(
-        file_->db(), path_, "tasks",
-        "t.participant_id, t.task_index, t.kind, t.interface, t.label, t.started_ms, t.ended_ms, "
-        "t.final_params, t.final_latent, t.satisfied, t.timed_out",
-        "t.task_index", "task", [&](const SQLite::Statement& s, const std::string& row, TaskRow& r) {
-          r.task_index = int(checked_int(s.getColumn(1), row, 0, std::numeric_limits<int>::max()));
-          const std::string what =
-              fmt::format("{} (participant {} task {})", row, r.participant_id, r.task_index);
-          r.kind = kind_column(checked_text(s.getColumn(2), what), what);
-          r.interface = interface_column(checked_text(s.getColumn(3), what), what);
-          r.label = checked_text(s.getColumn(4), what);
-          r.started_ms = checked_int(s.getColumn(5), what, 0);
-          if (const auto ended = checked_optional_int(s.getColumn(6), what)) {
-            if (*ended < r.started_ms)
-              throw FormatError(
-                  fmt::format("{}: ended_ms {} is before started_ms {}", what, *ended, r.started_ms));
-            r.ended_ms = *ended;
-          }
-          r.final_params = json_array<double>(checked_optional_text(s.getColumn(7), what).value_or(""),
-                                              what + " final_params", 0.0, 1.0);
-          r.final_latent = json_array<float>(checked_optional_text(s.getColumn(8), what).value_or(""),
-                                             what + " final_latent", -std::numeric_limits<float>::max(),
-                                             std::numeric_limits<float>::max());
-          r.satisfied = int(checked_optional_int(s.getColumn(9), what, 0, 1).value_or(-1));
-          r.timed_out = checked_int(s.getColumn(10), what, 0, 1) != 0;
-          return what;
-        });
-  });
+  return participant_rows<TaskRow>(
+      *db_, path_, "tasks",
+      "t.participant_id, t.task_index, t.kind, t.interface, t.label, t.started_ms, t.ended_ms, "
+      "t.final_params, t.final_latent, t.satisfied, t.timed_out",
+      "t.task_index", "task", [&](const storage::Result& s, size_t i, const std::string& row, TaskRow& r) {
+        r.task_index = int(checked_int(s.at(i, 1), row, 0, std::numeric_limits<int>::max()));
+        const std::string what =
+            fmt::format("{} (participant {} task {})", row, r.participant_id, r.task_index);
+        r.kind = kind_column(checked_text(s.at(i, 2), what), what);
+        r.interface = interface_column(checked_text(s.at(i, 3), what), what);
+        r.label = checked_text(s.at(i, 4), what);
+        r.started_ms = checked_int(s.at(i, 5), what, 0);
+        if (const auto ended = checked_optional_int(s.at(i, 6), what)) {
+          if (*ended < r.started_ms)
+            throw FormatError(
+                fmt::format("{}: ended_ms {} is before started_ms {}", what, *ended, r.started_ms));
+          r.ended_ms = *ended;
+        }
+        r.final_params = json_array<double>(checked_optional_text(s.at(i, 7), what).value_or(""),
+                                            what + " final_params", 0.0, 1.0);
+        r.final_latent =
+            json_array<float>(checked_optional_text(s.at(i, 8), what).value_or(""), what + " final_latent",
+                              -std::numeric_limits<float>::max(), std::numeric_limits<float>::max());
+        r.satisfied = int(checked_optional_int(s.at(i, 9), what, 0, 1).value_or(-1));
+        r.timed_out = checked_int(s.at(i, 10), what, 0, 1) != 0;
+        return what;
+      });
 }
 
 std::optional<TaskRow> StudyDb::task(const std::string& participant_id, int task_index) const {
@@ -378,95 +393,131 @@ std::optional<TaskRow> StudyDb::task(const std::string& participant_id, int task
 
 bool StudyDb::record(const Event& e) {
   bool inserted = false;
-  file_->transaction([&] {
+  db_->transaction([&] {
     int64_t seq = e.participant_id.empty() && e.seq == kNextSeq ? -1 : e.seq;
-    if (seq == kNextSeq) seq = next_seq(e.participant_id, e.task_index);
-    SQLite::Statement s(file_->db(),
-                        "INSERT OR IGNORE INTO interactions (session_id, timestamp_ms, pane, action, latent, "
-                        "params, participant_id, task_index, seq) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    s.bind(1, e.session_id);
-    s.bind(2, e.timestamp_ms);
-    s.bind(3, e.pane);
-    s.bind(4, e.action);
-    s.bind(5, nlohmann::json(e.latent).dump());
-    s.bind(6, nlohmann::json(e.params).dump());
-    if (!e.participant_id.empty()) {  // unbound: NULL
-      s.bind(7, e.participant_id);
-      s.bind(8, e.task_index);
+    if (seq == kNextSeq) {
+      db_->serialize(fmt::format("procspace seq {} {}", e.participant_id, e.task_index));
+      seq = next_seq(e.participant_id, e.task_index);
     }
-    if (seq >= 0) s.bind(9, seq);
-    inserted = s.exec() == 1;
+    const bool in_study = !e.participant_id.empty();
+    inserted = db_->execute(
+                   "INSERT INTO interactions (session_id, timestamp_ms, pane, action, latent, params, "
+                   "participant_id, task_index, seq) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT "
+                   "DO NOTHING",
+                   {e.session_id, e.timestamp_ms, e.pane, e.action, nlohmann::json(e.latent).dump(),
+                    nlohmann::json(e.params).dump(), in_study ? Value(e.participant_id) : Value(),
+                    in_study ? Value(int64_t(e.task_index)) : Value(), seq >= 0 ? Value(seq) : Value()}) == 1;
   });
   return inserted;
 }
 
 std::vector<Event> StudyDb::events() const {
-  return file_->guard([&] {
-    SQLite::Statement s(
-        file_->db(),
-        "SELECT id, session_id, timestamp_ms, pane, action, latent, params, participant_id, task_index, seq "
-        "FROM interactions ORDER BY id");
-    std::vector<Event> out;
-    while (s.executeStep()) {
-      Event e;
-      e.id = checked_int(s.getColumn(0), fmt::format("study database {}: interactions", path_));
-      const std::string what = fmt::format("study database {}: interactions row {}", path_, e.id);
-      e.session_id = checked_text(s.getColumn(1), what);
-      e.timestamp_ms = checked_int(s.getColumn(2), what);
-      e.pane = checked_text(s.getColumn(3), what);
-      e.action = checked_text(s.getColumn(4), what);
-      e.latent = json_array<float>(checked_text(s.getColumn(5), what), what + " latent",
-                                   -std::numeric_limits<float>::max(), std::numeric_limits<float>::max());
-      e.params = json_array<double>(checked_text(s.getColumn(6), what), what + " params", 0.0, 1.0);
-      e.participant_id = checked_optional_text(s.getColumn(7), what).value_or("");
-      e.task_index =
-          int(checked_optional_int(s.getColumn(8), what, 0, std::numeric_limits<int>::max()).value_or(-1));
-      e.seq = checked_optional_int(s.getColumn(9), what, 0).value_or(-1);
-      out.push_back(std::move(e));
-    }
-    return out;
-  });
+  const storage::Result s = db_->query(
+      "SELECT id, session_id, timestamp_ms, pane, action, latent, params, participant_id, task_index, seq "
+      "FROM interactions ORDER BY id");
+  std::vector<Event> out;
+  for (size_t i = 0; i < s.size(); ++i) {
+    Event e;
+    e.id = checked_int(s.at(i, 0), fmt::format("study database {}: interactions", path_));
+    const std::string what = fmt::format("study database {}: interactions row {}", path_, e.id);
+    e.session_id = checked_text(s.at(i, 1), what);
+    e.timestamp_ms = checked_int(s.at(i, 2), what);
+    e.pane = checked_text(s.at(i, 3), what);
+    e.action = checked_text(s.at(i, 4), what);
+    e.latent = json_array<float>(checked_text(s.at(i, 5), what), what + " latent",
+                                 -std::numeric_limits<float>::max(), std::numeric_limits<float>::max());
+    e.params = json_array<double>(checked_text(s.at(i, 6), what), what + " params", 0.0, 1.0);
+    e.participant_id = checked_optional_text(s.at(i, 7), what).value_or("");
+    e.task_index =
+        int(checked_optional_int(s.at(i, 8), what, 0, std::numeric_limits<int>::max()).value_or(-1));
+    e.seq = checked_optional_int(s.at(i, 9), what, 0).value_or(-1);
+    out.push_back(std::move(e));
+  }
+  return out;
 }
 
 int64_t StudyDb::next_seq(const std::string& participant_id, int task_index) const {
-  return file_->guard([&] {
-    SQLite::Statement s(file_->db(),
-                        "SELECT MAX(seq) FROM interactions WHERE participant_id = ? AND task_index = ?");
-    s.bind(1, participant_id);
-    s.bind(2, task_index);
-    if (!s.executeStep() || s.getColumn(0).isNull()) return int64_t(0);
-    return s.getColumn(0).getInt64() + 1;
-  });
+  const storage::Result s =
+      db_->query("SELECT MAX(seq) FROM interactions WHERE participant_id = ? AND task_index = ?",
+                 {participant_id, int64_t(task_index)});
+  const auto largest =
+      checked_optional_int(s.at(0, 0), fmt::format("study database {}: interactions", path_));
+  return largest ? *largest + 1 : 0;
 }
 
 void StudyDb::answer(const Answer& a) {
-  file_->transaction([&] {
-    SQLite::Statement s(
-        file_->db(),
-        "INSERT OR REPLACE INTO answers (participant_id, item_id, interface, value) VALUES (?, ?, ?, ?)");
-    s.bind(1, a.participant_id);
-    s.bind(2, a.item_id);
-    s.bind(3, a.interface);
-    s.bind(4, a.value);
-    s.exec();
+  db_->transaction([&] {
+    db_->execute(
+        "INSERT INTO answers (participant_id, item_id, interface, value) VALUES (?, ?, ?, ?) ON CONFLICT "
+        "(participant_id, item_id, interface) DO UPDATE SET value = excluded.value",
+        {a.participant_id, a.item_id, a.interface, int64_t(a.value)});
   });
 }
 
 std::vector<Answer> StudyDb::answers() const {
-  return file_->guard([&] {
-    return participant_rows<Answer>(
-        file_->db(), path_, "answers", "t.participant_id, t.item_id, t.interface, t.value",
-        "t.item_id, t.interface", "answer",
-        [&](const SQLite::Statement& s, const std::string& row, Answer& a) {
-          a.item_id = checked_text(s.getColumn(1), row);
-          a.interface = checked_text(s.getColumn(2), row);
-          const std::string what =
-              fmt::format("{} (participant {} item {})", row, a.participant_id, a.item_id);
-          a.value = int(checked_int(s.getColumn(3), what, std::numeric_limits<int>::min(),
-                                    std::numeric_limits<int>::max()));
-          return what;
-        });
+  return participant_rows<Answer>(
+      *db_, path_, "answers", "t.participant_id, t.item_id, t.interface, t.value", "t.item_id, t.interface",
+      "answer", [&](const storage::Result& s, size_t i, const std::string& row, Answer& a) {
+        a.item_id = checked_text(s.at(i, 1), row);
+        a.interface = checked_text(s.at(i, 2), row);
+        const std::string what = fmt::format("{} (participant {} item {})", row, a.participant_id, a.item_id);
+        a.value = int(
+            checked_int(s.at(i, 3), what, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+        return what;
+      });
+}
+
+void StudyDb::copy_from(const StudyDb& source) {
+  check_rows(source, source.study());
+  const storage::Result meta =
+      source.db_->query("SELECT key, value FROM study_meta WHERE key <> 'schema_version'");
+  db_->transaction([&] {
+    db_->serialize("procspace participants");
+    if (has_study() || !participants().empty() || !events().empty())
+      throw ValidationError(
+          fmt::format("study database {} already holds a study; copy into an empty one", path_));
+    for (const auto& row : meta.rows)
+      db_->execute("INSERT INTO study_meta (key, value) VALUES (?, ?)", {row[0], row[1]});
+    for (const ParticipantRow& p : source.participants()) {
+      insert_participant(p);
+      if (p.finished_ms >= 0)
+        db_->execute("UPDATE participants SET finished_ms = ? WHERE id = ?", {p.finished_ms, p.id});
+    }
+    for (const TaskRow& t : source.tasks()) {
+      const bool ended = t.ended_ms >= 0;
+      db_->execute(
+          "INSERT INTO tasks (participant_id, task_index, kind, interface, label, started_ms, ended_ms, "
+          "final_params, final_latent, satisfied, timed_out) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+          {t.participant_id, int64_t(t.task_index), std::string(to_string(t.kind)),
+           std::string(to_string(t.interface)), t.label, t.started_ms, ended ? Value(t.ended_ms) : Value(),
+           ended ? Value(nlohmann::json(t.final_params).dump()) : Value(),
+           ended ? Value(nlohmann::json(t.final_latent).dump()) : Value(),
+           t.satisfied >= 0 ? Value(int64_t(t.satisfied)) : Value(), int64_t(t.timed_out)});
+    }
+    for (const Answer& a : source.answers()) answer(a);
+    const std::vector<Event> events = source.events();
+    for (const Event& e : events) {
+      const bool in_study = !e.participant_id.empty();
+      db_->execute(
+          "INSERT INTO interactions (id, session_id, timestamp_ms, pane, action, latent, params, "
+          "participant_id, "
+          "task_index, seq) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+          {e.id, e.session_id, e.timestamp_ms, e.pane, e.action, nlohmann::json(e.latent).dump(),
+           nlohmann::json(e.params).dump(), in_study ? Value(e.participant_id) : Value(),
+           in_study ? Value(int64_t(e.task_index)) : Value(), e.seq >= 0 ? Value(e.seq) : Value()});
+    }
+    // SQLite's AUTOINCREMENT follows explicit ids; PostgreSQL's identity continues after the largest.
+    if (db_->engine() == Engine::kPostgres && !events.empty())
+      db_->query(
+          "SELECT setval(pg_get_serial_sequence('interactions', 'id'), (SELECT MAX(id) FROM interactions))");
   });
+}
+
+std::vector<size_t> group_counts(const std::vector<ParticipantRow>& participants, size_t groups) {
+  std::vector<size_t> counts(groups, 0);
+  for (const ParticipantRow& r : participants)
+    if (r.group_index >= 0 && size_t(r.group_index) < groups) ++counts[size_t(r.group_index)];
+  return counts;
 }
 
 size_t resume_task(const Study& study, const StudyDb& db, const std::string& participant_id) {

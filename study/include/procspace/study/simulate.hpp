@@ -48,8 +48,10 @@ struct SimulationSummary {
 };
 
 // Binds `study` to db (it must be the db's study if one is bound), finishes every unfinished simulated
-// participant (replaying its seeded run: events already written are skipped, nothing is duplicated), then
-// adds simulated participants until the db holds `participants` of them. bundle_dir: the trained bundle
+// participant that no other process runs (replaying its seeded run: events already written are skipped,
+// nothing is duplicated), then claims simulated participants until the db holds `participants` of them.
+// Several processes may run it on one PostgreSQL study at once: each participant runs in one of them, and
+// the rows are those of one process running them all. bundle_dir: the trained bundle
 // for the navigation interface. Throws Error subclasses naming the file or option that is wrong.
 SimulationSummary simulate_study(StudyDb& db, const Study& study, const std::string& bundle_dir,
                                  size_t participants, const SimulationOptions& options = {});

@@ -1,8 +1,10 @@
-// The study database (SQLite, WAL, one transaction per write): participants, tasks (start, end, final
-// model, satisfaction), Likert answers, and every action in `interactions`, the explorer's interaction log
-// table, so a study and its log are one file. Schema version in study_meta.
+// The study database (an SQLite file in WAL mode, or a PostgreSQL server for many seats; one transaction per
+// write): participants, tasks (start, end, final model, satisfaction), Likert answers, and every action in
+// `interactions`, the explorer's interaction log table, so a study and its log are one store. Schema version
+// in study_meta.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -11,7 +13,7 @@
 #include "procspace/study/study.hpp"
 
 namespace procspace::storage {
-class SqliteFile;
+class Database;
 }
 
 namespace procspace::study {
@@ -67,21 +69,23 @@ struct Answer {
   int value = 0;          // 1 .. scale
 };
 
-// kReadOnly: for commands that only read (report, export): SQLITE_OPEN_READONLY, nothing is created or
-// migrated, and the file must already be a study database.
+// kReadOnly: for commands that only read (report, export): nothing is created or migrated, and the store
+// must already be a study database.
 enum class DbAccess { kReadWrite, kReadOnly };
 
 class StudyDb {
  public:
-  // kReadWrite opens or creates the file (WAL) and its tables; an existing interaction log gains the study
-  // columns. A file that is not a study database (another SQLite database, garbage) is a FormatError that
-  // says so, and is left untouched. Throws IoError naming the file and SQLite's message ("database is
-  // locked"), FormatError for a newer schema version. Every method throws IoError for an SQLite failure.
-  explicit StudyDb(const std::string& path, DbAccess access = DbAccess::kReadWrite);
+  // `location`: an SQLite file, or a postgresql:// URI (storage::open_database). kReadWrite opens or
+  // creates the file (WAL) or the server's tables; an existing interaction log gains the study columns. A
+  // file that is not a study database (another SQLite database, garbage) is a FormatError that says so, and
+  // is left untouched. Throws IoError naming the store and the engine's message ("database is locked",
+  // "connection refused"), FormatError for a newer schema version. Every method throws IoError for an
+  // engine failure; after a lost server connection the next call connects again.
+  explicit StudyDb(const std::string& location, DbAccess access = DbAccess::kReadWrite);
   ~StudyDb();
   StudyDb(const StudyDb&) = delete;
   StudyDb& operator=(const StudyDb&) = delete;
-  const std::string& path() const { return path_; }
+  const std::string& path() const { return path_; }  // the location, a URI's password shown as ***
 
   // The study this database runs. bind() stores it on first use; later it must be the same study (same
   // JSON), else ValidationError. study() throws FormatError when none is bound.
@@ -91,6 +95,15 @@ class StudyDb {
   int64_t epoch_ms() const;  // when the study was bound: the simulated clock starts there
 
   void add_participant(const ParticipantRow& row);  // throws ValidationError for a duplicate id
+  // Claims a new participant slot: in one transaction that no other claim interleaves, fill(existing, row)
+  // completes row from the participants already there (its id, its group by assign_group, ...) or returns
+  // false to claim none; the row is inserted and held (hold()). N seats claiming at once get N slots,
+  // never one twice. Throws ValidationError for a duplicate id.
+  using ClaimFill = std::function<bool(const std::vector<ParticipantRow>& existing, ParticipantRow& row)>;
+  std::optional<ParticipantRow> claim_participant(const ClaimFill& fill);
+  // Holds the participant's seat for this process until it ends (or its server connection is lost for
+  // good): false when another process runs that participant. PostgreSQL only; on SQLite always true.
+  bool hold(const std::string& participant_id);
   // The readers below check every row (SQLite types, known kinds and interfaces, end >= start, params in
   // [0,1], no task, answer or event of a participant that does not exist) and throw FormatError naming the
   // table and row.
@@ -116,10 +129,21 @@ class StudyDb {
   void answer(const Answer& answer);  // insert or replace
   std::vector<Answer> answers() const;
 
+  // Copies every row of `source` (a study database of either engine, checked with check_rows first) into
+  // this one, which must hold no study yet, in one transaction: the same study, epoch, participants,
+  // tasks, answers and events with their ids, so report and export read the same. Throws ValidationError
+  // when this database already holds a study or participants.
+  void copy_from(const StudyDb& source);
+
  private:
+  void insert_participant(const ParticipantRow& row);
+
   std::string path_;
-  std::unique_ptr<storage::SqliteFile> file_;
+  std::unique_ptr<storage::Database> db_;
 };
+
+// How many of the participants are in each of `groups` groups (assign_group's input).
+std::vector<size_t> group_counts(const std::vector<ParticipantRow>& participants, size_t groups);
 
 // Checks the rows against the study they belong to: group indices and names, task indices and kinds,
 // interfaces, Likert items and values within the scale, params of the model's length. Throws FormatError

@@ -1,5 +1,6 @@
-// Landmarks per model in a SQLite database file (Talton et al. 2008 §7 keep theirs in SQLite): seeded from
-// the model presets, every write in a transaction, every row validated against the model's spec when loaded.
+// Landmarks per model in an SQLite file (Talton et al. 2008 §7 keep theirs in SQLite) or, for a community
+// map that many users' landmarks flow into, a PostgreSQL server: seeded from the model presets, every write
+// in a transaction, every row validated against the model's spec when loaded.
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
@@ -11,7 +12,7 @@
 #include "procspace/models/procedural_model.hpp"
 
 namespace procspace::storage {
-class SqliteFile;
+class Database;
 }
 
 namespace procspace::kde {
@@ -31,16 +32,18 @@ struct StoredLandmark {
 
 inline constexpr int kLandmarkStoreVersion = 1;
 
-// kReadOnly: for callers that only list (SQLITE_OPEN_READONLY); the file must already be a landmark store.
+// kReadOnly: for callers that only list; the store must already be a landmark store.
 enum class StoreAccess { kReadWrite, kReadOnly };
 
 class LandmarkStore {
  public:
-  // Opens the database; kReadWrite creates it (and its tables) when the file is new or empty. Throws IoError
-  // with SQLite's reason if it cannot be opened or read ("database is locked"), FormatError if it is not a
-  // landmark store of a known version: another SQLite database or garbage is refused before anything is
-  // written to it. Every method throws IoError for an SQLite failure.
-  explicit LandmarkStore(const std::string& path, StoreAccess access = StoreAccess::kReadWrite);
+  // Opens the store at `location`, an SQLite file or a postgresql:// URI (storage::open_database); kReadWrite
+  // creates its tables when the file is new or empty (a PostgreSQL database: has no landmark tables). Throws
+  // IoError with the engine's reason if it cannot be opened or read ("database is locked"), FormatError if
+  // it is not a landmark store of a known version: another SQLite database or garbage is refused before
+  // anything is written to it. Every method throws IoError for an engine failure. Rows other processes
+  // added are seen by the next list().
+  explicit LandmarkStore(const std::string& location, StoreAccess access = StoreAccess::kReadWrite);
   ~LandmarkStore();
   LandmarkStore(const LandmarkStore&) = delete;
   LandmarkStore& operator=(const LandmarkStore&) = delete;
@@ -73,7 +76,7 @@ class LandmarkStore {
   size_t count(const std::string& model) const;
 
  private:
-  std::unique_ptr<storage::SqliteFile> file_;
+  std::unique_ptr<storage::Database> db_;
   int64_t insert(const ProceduralModel& model, const Params& raw, LandmarkSource source,
                  const std::string& name);
 };
