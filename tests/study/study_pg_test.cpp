@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -61,33 +62,40 @@ void expect_same_report(const StudyDb& expected, const StudyDb& actual, const st
   }
 }
 
-// Runs body(index) in n forked processes that start together; returns their exit codes (-signal if killed).
-std::vector<int> in_processes(size_t n, const std::function<int(size_t)>& body) {
-  int go[2];
+// Runs in n forked processes: setup(i) (opening a store, binding the study), then, all at once after every
+// setup, the body it returns. Returns the exit codes (-signal for a killed process).
+std::vector<int> in_processes(size_t n, const std::function<std::function<int()>(size_t)>& setup) {
+  int go[2], ready[2];
   EXPECT_EQ(pipe(go), 0);
+  EXPECT_EQ(pipe(ready), 0);
   std::vector<pid_t> children;
   for (size_t i = 0; i < n; ++i) {
     const pid_t child = fork();
     if (child == 0) {
       close(go[1]);
-      char c = 0;
       int code = 100;
-      if (read(go[0], &c, 1) == 1) {
-        try {
-          code = body(i);
-        } catch (const std::exception& e) {
-          fprintf(stderr, "process %zu: %s\n", i, e.what());
-          code = 101;
-        }
+      try {
+        const std::function<int()> body = setup(i);
+        char c = 0;
+        if (write(ready[1], "r", 1) == 1 && read(go[0], &c, 1) == 1) code = body();
+      } catch (const std::exception& e) {
+        fprintf(stderr, "process %zu: %s\n", i, e.what());
+        code = 101;
       }
       _exit(code);
     }
     children.push_back(child);
   }
   close(go[0]);
+  close(ready[1]);
+  for (size_t i = 0; i < n; ++i) {
+    char c = 0;
+    if (read(ready[0], &c, 1) != 1) break;  // a process failed its setup
+  }
   const std::string bytes(n, 'g');
   EXPECT_EQ(write(go[1], bytes.data(), n), ssize_t(n));
   close(go[1]);
+  close(ready[0]);
   std::vector<int> codes;
   for (const pid_t child : children) {
     int status = 0;
@@ -125,17 +133,19 @@ TEST_F(PostgresStudy, EightSeatsRacingNeverGetOneGroupSlotTwice) {
   const std::string uri = fresh_pg_database("race");
   const std::vector<Group> all = groups(small_study());
   const std::vector<int> codes = in_processes(kSeats, [&](size_t) {
-    StudyDb db(uri);
-    db.bind(small_study());
-    const auto row =
-        db.claim_participant([&](const std::vector<ParticipantRow>& existing, ParticipantRow& r) {
-          r.id = new_participant_id();
-          r.group_index = int(assign_group(group_counts(existing, all.size())));
-          r.group_name = all[size_t(r.group_index)].name;
-          r.created_ms = now_ms();
-          return true;
-        });
-    return row ? 0 : 1;
+    auto db = std::make_shared<StudyDb>(uri);
+    db->bind(small_study());
+    return [&, db] {  // as StudyFlow claims a new participant
+      const auto row =
+          db->claim_participant([&](const std::vector<ParticipantRow>& existing, ParticipantRow& r) {
+            r.id = new_participant_id();
+            r.group_index = int(assign_group(group_counts(existing, all.size())));
+            r.group_name = all[size_t(r.group_index)].name;
+            r.created_ms = now_ms();
+            return true;
+          });
+      return row ? 0 : 1;
+    };
   });
   for (const int code : codes) EXPECT_EQ(code, 0);
   const StudyDb db(uri, DbAccess::kReadOnly);
@@ -153,9 +163,11 @@ TEST_F(PostgresStudy, EightSeatsRacingNeverGetOneGroupSlotTwice) {
 TEST_F(PostgresStudy, EightProcessesSimulatingAtOnceGiveSqlitesReport) {
   const std::string uri = fresh_pg_database("eight");
   const std::vector<int> added = in_processes(kSeats, [&](size_t) {
-    StudyDb db(uri);
-    return int(
-        simulate_study(db, small_study(), shipped_bundle(), kSeats, fast_options()).participants_added);
+    auto db = std::make_shared<StudyDb>(uri);
+    return [&, db] {
+      return int(
+          simulate_study(*db, small_study(), shipped_bundle(), kSeats, fast_options()).participants_added);
+    };
   });
   int total = 0, busy = 0;
   for (const int a : added) {
@@ -174,13 +186,15 @@ TEST_F(PostgresStudy, EightProcessesSimulatingAtOnceGiveSqlitesReport) {
 TEST_F(PostgresStudy, TwoSeatsKilledMidRunResumeWithNothingLostOrDoubled) {
   const std::string uri = fresh_pg_database("killed");
   const std::vector<int> first = in_processes(kSeats, [&](size_t i) {
-    StudyDb db(uri);
-    SimulationOptions options = fast_options();
-    if (i < 2)
-      options.on_event = [](int64_t written) {
-        if (written == 30) raise(SIGKILL);  // no destructor, no rollback, no goodbye to the server
-      };
-    return int(simulate_study(db, small_study(), shipped_bundle(), kSeats, options).participants_added);
+    auto db = std::make_shared<StudyDb>(uri);
+    return [&, i, db] {
+      SimulationOptions options = fast_options();
+      if (i < 2)
+        options.on_event = [](int64_t written) {
+          if (written == 30) raise(SIGKILL);  // no destructor, no rollback, no goodbye to the server
+        };
+      return int(simulate_study(*db, small_study(), shipped_bundle(), kSeats, options).participants_added);
+    };
   });
   EXPECT_EQ(std::count(first.begin(), first.end(), -SIGKILL), 2);
   {
@@ -191,9 +205,12 @@ TEST_F(PostgresStudy, TwoSeatsKilledMidRunResumeWithNothingLostOrDoubled) {
   }
   wait_until_no_seat_is_held(uri);
   const std::vector<int> resumed = in_processes(2, [&](size_t) {
-    StudyDb db(uri);
-    const SimulationSummary s = simulate_study(db, small_study(), shipped_bundle(), kSeats, fast_options());
-    return int(s.participants_resumed * 10 + s.participants_added);
+    auto db = std::make_shared<StudyDb>(uri);
+    return [&, db] {
+      const SimulationSummary s =
+          simulate_study(*db, small_study(), shipped_bundle(), kSeats, fast_options());
+      return int(s.participants_resumed * 10 + s.participants_added);
+    };
   });
   EXPECT_EQ(resumed[0] + resumed[1], 20) << "the two killed participants resumed once each, none added";
   const StudyDb reference(reference_, DbAccess::kReadOnly), db(uri, DbAccess::kReadOnly);
