@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <vector>
 
@@ -19,8 +20,14 @@ namespace {
 
 using namespace procspace;
 
-// Seconds for `writers` processes to log `events` events each into `location`, all started together.
-double run(const std::string& location, int writers, int events) {
+struct Run {
+  double seconds = 0.0;
+  size_t written = 0;  // events in the store afterwards
+  int failed = 0;  // writers that stopped at an error (SQLite: "database is locked" past the busy timeout)
+};
+
+// `writers` processes logging `events` events each into `location`, all started together.
+Run run(const std::string& location, int writers, int events) {
   std::vector<std::string> ids;
   {
     study::StudyDb db(location);
@@ -39,24 +46,31 @@ double run(const std::string& location, int writers, int events) {
   int go[2], ready[2];
   if (pipe(go) != 0 || pipe(ready) != 0) throw std::runtime_error("pipe");
   std::vector<pid_t> children;
+  std::fflush(stdout);
   for (int w = 0; w < writers; ++w) {
     const pid_t child = fork();
-    if (child == 0) {
-      study::StudyDb db(location);
-      char c = 0;
-      if (write(ready[1], "r", 1) != 1 || read(go[0], &c, 1) != 1) _exit(3);
-      study::Event e;
-      e.session_id = ids[size_t(w)];
-      e.participant_id = ids[size_t(w)];
-      e.task_index = 0;
-      e.pane = "navigation";
-      e.seq = study::kNextSeq;
-      e.params.assign(12, 0.5);
-      e.latent.assign(3, 0.25f);
-      for (int i = 0; i < events; ++i) {
-        e.timestamp_ms = study::now_ms();
-        e.action = fmt::format("move {}", i % 6);
-        if (!db.record(e)) _exit(2);
+    if (child == 0) {  // a writer: never returns, never flushes the parent's buffered output
+      int i = -1;
+      try {
+        study::StudyDb db(location);
+        char c = 0;
+        if (write(ready[1], "r", 1) != 1 || read(go[0], &c, 1) != 1) _exit(3);
+        study::Event e;
+        e.session_id = ids[size_t(w)];
+        e.participant_id = ids[size_t(w)];
+        e.task_index = 0;
+        e.pane = "navigation";
+        e.seq = study::kNextSeq;
+        e.params.assign(12, 0.5);
+        e.latent.assign(3, 0.25f);
+        for (i = 0; i < events; ++i) {
+          e.timestamp_ms = study::now_ms();
+          e.action = fmt::format("move {}", i % 6);
+          if (!db.record(e)) _exit(2);
+        }
+      } catch (const std::exception& e) {
+        fmt::print(stderr, "writer {} at event {}: {}\n", w, i, e.what());
+        _exit(1);
       }
       _exit(0);
     }
@@ -69,15 +83,15 @@ double run(const std::string& location, int writers, int events) {
   const auto start = std::chrono::steady_clock::now();
   const std::string bytes(size_t(writers), 'g');
   if (write(go[1], bytes.data(), bytes.size()) != ssize_t(bytes.size())) throw std::runtime_error("pipe");
+  Run r;
   for (const pid_t child : children) {
     int status = 0;
     waitpid(child, &status, 0);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw std::runtime_error("a writer failed");
+    r.failed += !WIFEXITED(status) || WEXITSTATUS(status) != 0;
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (study::StudyDb(location, study::DbAccess::kReadOnly).events().size() != size_t(writers * events))
-    throw std::runtime_error("events lost");
-  return seconds;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.written = study::StudyDb(location, study::DbAccess::kReadOnly).events().size();
+  return r;
 }
 
 }  // namespace
@@ -93,7 +107,9 @@ int main(int argc, char** argv) {
   try {
     std::filesystem::create_directories(dir);
     const auto admin = storage::open_database(postgres + "/postgres", storage::Access::kReadWrite, "server");
-    fmt::print("| store | writers | events | seconds | events/s |\n|---|---:|---:|---:|---:|\n");
+    fmt::print(
+        "| store | writers | events | seconds | events/s | writers failed "
+        "|\n|---|---:|---:|---:|---:|---:|\n");
     for (const int writers : {1, 8}) {
       for (const bool server : {false, true}) {
         std::string location;
@@ -106,9 +122,10 @@ int main(int argc, char** argv) {
           location = fmt::format("{}/bench_{}.sqlite", dir, writers);
           for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(location + suffix);
         }
-        const double s = run(location, writers, events);
-        fmt::print("| {} | {} | {} | {:.2f} | {:.0f} |\n", server ? "PostgreSQL 15" : "SQLite (WAL, FULL)",
-                   writers, writers * events, s, writers * events / s);
+        const Run r = run(location, writers, events);
+        fmt::print("| {} | {} | {} | {:.2f} | {:.0f} | {} |\n",
+                   server ? "PostgreSQL 15" : "SQLite (WAL, FULL)", writers, r.written, r.seconds,
+                   double(r.written) / r.seconds, r.failed);
       }
     }
   } catch (const std::exception& e) {

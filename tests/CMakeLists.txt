@@ -41,6 +41,9 @@ if(pg_sources AND TARGET procspace_study)
   set_tests_properties(postgres.stop PROPERTIES FIXTURES_CLEANUP postgres LABELS postgres)
   gtest_discover_tests(procspace_postgres_tests DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
                        PROPERTIES LABELS postgres FIXTURES_REQUIRED postgres RESOURCE_LOCK postgres)
+  if(TARGET procspace)
+    add_dependencies(procspace_postgres_tests procspace)  # the CLI test runs it
+  endif()
 endif()
 
 # The renderer beside Qt6 Gui/OpenGL, which load glvnd's libOpenGL/libGL (DESIGN.md, last section).

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -290,6 +291,38 @@ TEST_F(PostgresStudy, MigrateCopiesASqliteStudyThatReportsAndExportsTheSame) {
   const std::string c = fresh_db("export_back.csv");
   export_events_csv(round_trip, c);
   EXPECT_EQ(slurp(a), slurp(c));
+}
+
+// `procspace study migrate / export / report` with a URI: the same output as from the file, one-line errors.
+TEST_F(PostgresStudy, TheCliTakesAUriBesideAFile) {
+  const std::string uri = fresh_pg_database("cli");
+  const std::string bin = std::string(PROCSPACE_BINARY_DIR) + "/bin/procspace";
+  const std::string out = fresh_db("cli_out.txt");
+  const auto run = [&](const std::string& args) {
+    const int status = std::system((bin + " " + args + " >" + out + " 2>&1").c_str());
+    return std::make_pair(WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out));
+  };
+  auto [code, text] = run("study migrate " + reference_ + " " + uri);
+  EXPECT_EQ(code, 0) << text;
+  EXPECT_NE(text.find(" -> " + uri + ": 8 participants"), std::string::npos) << text;
+  const std::string a = fresh_db("cli_file.csv"), b = fresh_db("cli_uri.csv");
+  EXPECT_EQ(run("study export " + reference_ + " --out " + a).first, 0);
+  std::tie(code, text) = run("study export " + uri + " --out " + b);
+  EXPECT_EQ(code, 0) << text;
+  EXPECT_EQ(slurp(a), slurp(b));
+  const std::string report = fresh_db("cli_report");
+  std::tie(code, text) = run("study report " + uri + " --no-features --out " + report);
+  EXPECT_EQ(code, 0) << text;
+  EXPECT_TRUE(fs::exists(fs::path(report) / "summary.md"));
+  std::tie(code, text) = run("study migrate " + reference_ + " " + uri);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(text.find("already holds a study"), std::string::npos) << text;
+  std::tie(code, text) = run("study export postgresql://procspace:secret@127.0.0.1:1/none --out " + b);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(text.find("study database postgresql://procspace:***@127.0.0.1:1/none: cannot connect"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(text.find("secret"), std::string::npos) << text;
 }
 
 }  // namespace
