@@ -422,7 +422,8 @@ void add_map(CLI::App& app) {
       ->check(finite(kde::MapSession::kMinZoom, kde::MapSession::kMaxZoom));
   sub->add_option(
       "--landmarks", a->landmarks,
-      "landmark store (SQLite); seeded with the presets if it holds none of MODEL (default: presets)");
+      "landmark store, an SQLite file or a postgresql:// URI; seeded with the presets if it holds none of "
+      "MODEL (default: presets)");
   sub->add_option("--width", a->width, "image width in pixels")
       ->capture_default_str()
       ->check(whole(64, 4096));

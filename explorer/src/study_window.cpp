@@ -100,12 +100,12 @@ bool task_page(StudyFlow& flow, const QString& db_path, const QString& bundle,
                const std::shared_ptr<const train::ModelSpace>& space) {
   WindowOptions options;
   options.logPath = db_path;
-  // The design map's landmarks belong to the study (seeded from the presets), not to the user's explorer.
+  // The design map's landmarks belong to the study (seeded from the presets), not to the user's explorer:
+  // a file beside the study's, or the study's own PostgreSQL database.
   const QFileInfo db(db_path);
-  const bool server =
-      storage::is_postgres_uri(db_path.toStdString());  // its landmark tables beside the study's
-  options.landmarksPath =
-      server ? db_path : db.absolutePath() + "/" + db.completeBaseName() + "-landmarks.sqlite";
+  options.landmarksPath = storage::is_postgres_uri(db_path.toStdString())
+                              ? db_path
+                              : db.absolutePath() + "/" + db.completeBaseName() + "-landmarks.sqlite";
   MainWindow window(options);
   const QString error = window.openBundle(bundle, true);
   if (!error.isEmpty()) throw Error(error.toStdString());

@@ -11,22 +11,14 @@
 #include "procspace/models/procedural_model.hpp"
 #include "procspace/sampling/kde/landmark_store.hpp"
 #include "procspace/sampling/kde/map_session.hpp"
+#include "storage_test_util.hpp"
 
 namespace procspace::storage {
 namespace {
 
-using testing::fresh_pg_database;
+using procspace::testing::fresh_pg_database;
 
-template <class E>
-std::string message_of(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const E& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no error of the expected type";
-  return "";
-}
+using testing::message_of;
 
 TEST(Postgres, ParametersTypesAndTransactionsBehaveAsOnSqlite) {
   PROCSPACE_REQUIRE_POSTGRES();

@@ -9,6 +9,7 @@
 
 #include "procspace/models/error.hpp"
 #include "procspace/storage/database.hpp"
+#include "storage_test_util.hpp"
 
 namespace procspace::storage {
 namespace {
@@ -22,16 +23,7 @@ std::string temp_db(const std::string& name) {
   return p.string();
 }
 
-template <class E>
-std::string message_of(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const E& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no error of the expected type";
-  return "";
-}
+using testing::message_of;
 
 TEST(Sqlite, AMissingFileOpenedReadOnlyIsAnIoErrorAndIsNotCreated) {
   const std::string path = temp_db("missing");

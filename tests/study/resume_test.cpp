@@ -11,25 +11,13 @@
 namespace procspace::study {
 namespace {
 
+using testing::event_keys;
 using testing::fast_options;
 using testing::fresh_db;
 using testing::shipped_bundle;
 using testing::small_study;
 
 constexpr size_t kParticipants = 3;
-
-// What must survive a kill: every event of every participant task with its time relative to the DB's epoch.
-using Key = std::tuple<std::string, int, int64_t, int64_t, std::string, std::string, std::vector<double>>;
-
-std::vector<Key> keys(const StudyDb& db) {
-  std::vector<Key> out;
-  const int64_t epoch = db.epoch_ms();
-  for (const Event& e : db.events())
-    out.emplace_back(e.participant_id, e.task_index, e.seq, e.timestamp_ms - epoch, e.pane, e.action,
-                     e.params);
-  std::sort(out.begin(), out.end());
-  return out;
-}
 
 std::vector<std::tuple<std::string, int, int64_t, int>> task_keys(const StudyDb& db) {
   std::vector<std::tuple<std::string, int, int64_t, int>> out;
@@ -51,7 +39,7 @@ std::string Resume::reference_path_;
 
 TEST_F(Resume, SigkillMidRunThenResumeGivesTheSameEventsOnce) {
   const StudyDb reference(reference_path_);
-  const std::vector<Key> expected = keys(reference);
+  const std::vector<testing::EventKey> expected = event_keys(reference);
   ASSERT_GT(expected.size(), 100u);
   const int64_t kill_at = int64_t(expected.size() / 2);  // in the second participant's tasks
 
@@ -84,7 +72,7 @@ TEST_F(Resume, SigkillMidRunThenResumeGivesTheSameEventsOnce) {
   EXPECT_EQ(summary.participants_resumed, 1u);
   EXPECT_EQ(summary.participants_added, kParticipants - existing);
   EXPECT_GT(summary.events_already_there, 0);
-  EXPECT_EQ(keys(db), expected);  // none missing, none twice
+  EXPECT_EQ(event_keys(db), expected);  // none missing, none twice
   EXPECT_EQ(task_keys(db), task_keys(reference));
   EXPECT_EQ(db.answers().size(), reference.answers().size());
   for (const ParticipantRow& p : db.participants()) EXPECT_GE(p.finished_ms, 0) << p.id;
@@ -104,7 +92,7 @@ TEST_F(Resume, InterruptedWriterResumesInProcess) {
   }
   StudyDb db(path);
   simulate_study(db, small_study(), shipped_bundle(), kParticipants, fast_options());
-  EXPECT_EQ(keys(db), keys(reference));
+  EXPECT_EQ(event_keys(db), event_keys(reference));
   // A second run over a complete DB writes nothing.
   const SimulationSummary again =
       simulate_study(db, small_study(), shipped_bundle(), kParticipants, fast_options());

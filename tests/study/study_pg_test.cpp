@@ -24,24 +24,14 @@ namespace {
 
 namespace fs = std::filesystem;
 using procspace::testing::fresh_pg_database;
+using testing::event_keys;
+using testing::EventKey;
 using testing::fast_options;
 using testing::fresh_db;
 using testing::shipped_bundle;
 using testing::small_study;
 
 constexpr size_t kSeats = 8;
-
-// Every event with its time relative to the epoch (as resume_test.cpp), and every task's outcome.
-using Key = std::tuple<std::string, int, int64_t, int64_t, std::string, std::string, std::vector<double>>;
-std::vector<Key> keys(const StudyDb& db) {
-  std::vector<Key> out;
-  const int64_t epoch = db.epoch_ms();
-  for (const Event& e : db.events())
-    out.emplace_back(e.participant_id, e.task_index, e.seq, e.timestamp_ms - epoch, e.pane, e.action,
-                     e.params);
-  std::sort(out.begin(), out.end());
-  return out;
-}
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -180,7 +170,7 @@ TEST_F(PostgresStudy, EightProcessesSimulatingAtOnceGiveSqlitesReport) {
   EXPECT_GE(busy, 2) << "the processes ran participants side by side";
   const StudyDb reference(reference_, DbAccess::kReadOnly), db(uri, DbAccess::kReadOnly);
   check_rows(db, db.study());
-  EXPECT_EQ(keys(db), keys(reference));
+  EXPECT_EQ(event_keys(db), event_keys(reference));
   expect_same_report(reference, db, "eight");
 }
 
@@ -216,7 +206,7 @@ TEST_F(PostgresStudy, TwoSeatsKilledMidRunResumeWithNothingLostOrDoubled) {
   EXPECT_EQ(resumed[0] + resumed[1], 20) << "the two killed participants resumed once each, none added";
   const StudyDb reference(reference_, DbAccess::kReadOnly), db(uri, DbAccess::kReadOnly);
   check_rows(db, db.study());
-  EXPECT_EQ(keys(db), keys(reference));
+  EXPECT_EQ(event_keys(db), event_keys(reference));
   expect_same_report(reference, db, "killed");
 }
 
@@ -258,10 +248,10 @@ TEST_F(PostgresStudy, AServerRestartMidStudyIsAClearErrorAndTheSeatResumesWhenIt
   EXPECT_EQ(s.participants_resumed, 1u);
   EXPECT_EQ(s.participants_added, 1u);
   const StudyDb reference(reference_, DbAccess::kReadOnly);
-  std::vector<Key> expected;
-  for (const Key& k : keys(reference))
+  std::vector<EventKey> expected;
+  for (const EventKey& k : event_keys(reference))
     if (std::get<0>(k) == "sim-0001" || std::get<0>(k) == "sim-0002") expected.push_back(k);
-  EXPECT_EQ(keys(db), expected);
+  EXPECT_EQ(event_keys(db), expected);
 }
 
 TEST_F(PostgresStudy, MigrateCopiesASqliteStudyThatReportsAndExportsTheSame) {

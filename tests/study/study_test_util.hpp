@@ -2,8 +2,11 @@
 #pragma once
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include "procspace/study/simulate.hpp"
 #include "procspace/study/study.hpp"
@@ -35,6 +38,20 @@ inline SimulationOptions fast_options(uint64_t seed = 3) {
   o.seed = seed;
   o.max_actions = 40;
   return o;
+}
+
+// What must survive a kill or a move to another store: every event of every participant task with its
+// time relative to the DB's epoch, sorted.
+using EventKey =
+    std::tuple<std::string, int, int64_t, int64_t, std::string, std::string, std::vector<double>>;
+inline std::vector<EventKey> event_keys(const StudyDb& db) {
+  std::vector<EventKey> out;
+  const int64_t epoch = db.epoch_ms();
+  for (const Event& e : db.events())
+    out.emplace_back(e.participant_id, e.task_index, e.seq, e.timestamp_ms - epoch, e.pane, e.action,
+                     e.params);
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace procspace::study::testing
