@@ -26,8 +26,9 @@ bool is_postgres_uri(const std::string& location) {
 
 std::string redacted(const std::string& location) {
   if (!is_postgres_uri(location)) return location;
-  static const std::regex password(R"(^(postgres(ql)?://[^:/@?]*):[^@/?]*@)");
-  return std::regex_replace(location, password, "$1:***@");
+  static const std::regex password(R"(^(postgres(ql)?://[^:/@?]*):[^@/?]*@)"),
+      parameter(R"(([?&]password=)[^&]*)");
+  return std::regex_replace(std::regex_replace(location, password, "$1:***@"), parameter, "$1***");
 }
 
 std::unique_ptr<Database> open_database(const std::string& location, Access access, std::string what,

@@ -126,6 +126,8 @@ TEST(Database, TheLocationChoosesTheEngineAndPasswordsAreNotShown) {
   EXPECT_FALSE(is_postgres_uri("./postgresql://x"));
   EXPECT_EQ(redacted("postgresql://ann:s3cret@db.lab:5432/study"), "postgresql://ann:***@db.lab:5432/study");
   EXPECT_EQ(redacted("postgresql://ann@db.lab/study"), "postgresql://ann@db.lab/study");
+  EXPECT_EQ(redacted("postgresql://db.lab/study?user=ann&password=s3cret&sslmode=require"),
+            "postgresql://db.lab/study?user=ann&password=***&sslmode=require");
   EXPECT_EQ(redacted("a:b@c.sqlite"), "a:b@c.sqlite");
   // A server that is not there: the server's reason, one IoError naming the store.
   const std::string msg = message_of<IoError>(
