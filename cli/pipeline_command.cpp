@@ -15,6 +15,7 @@
 #include "procspace/train/pipeline.hpp"
 #include "procspace/train/report.hpp"
 #include "progress.hpp"
+#include "shard_executor.hpp"
 #include "train_commands.hpp"
 
 namespace procspace::cli {
@@ -32,6 +33,8 @@ struct PipelineArgs {
   int latent_grid = 10, yardstick = 200;                // eval's latent quality
   std::vector<int> densities{3, 4, 5, 6};
   std::string prior = "design", rule = "probability";  // the sampler's pool and step (3)
+  std::string executor = "local", partition;           // where the shards run; Slurm's partition
+  int max_jobs = 0;                                    // Slurm array tasks at once (0: no limit)
 };
 
 nlohmann::json read_json_file(const std::string& path) {
@@ -51,6 +54,15 @@ void run_pipeline_command(const PipelineArgs& a) {
                     eval_json = (dir / "eval.json").string();
   const std::string hash = m.spec().hash();
   auto png = [&](const std::string& name) { return (dir / name).string(); };
+  // The c search's candidates and cv's folds x modes are shards (train/shards.hpp), in this process or as
+  // Slurm array tasks running `procspace train --c-candidate` and `procspace cv --fold` (docs/SCALING.md).
+  const std::filesystem::path shared = std::filesystem::absolute(dir);
+  std::unique_ptr<ShardExecutor> executor;
+  if (a.executor == "slurm")
+    executor = slurm_executor({a.partition, a.max_jobs, (shared / "slurm").string(),
+                               std::filesystem::read_symlink("/proc/self/exe").string()});
+  else
+    executor = local_executor(a.threads);
 
   // Stage outputs read by later stages, loaded on first use.
   std::unique_ptr<TrainingData> data;
@@ -62,6 +74,16 @@ void run_pipeline_command(const PipelineArgs& a) {
   train.epochs = a.epochs, train.search_epochs = a.search_epochs, train.threads = 1, train.seed = a.seed;
   train.patience = a.patience, train.final_patience = a.final_patience, train.parallel = a.threads;
   train.code_noise = a.code_noise;
+  TrainArgs cv_train = train;
+  cv_train.epochs = a.cv_epochs;
+  const auto shards = [&](const std::string& name, const std::string& command, const TrainArgs& t) {
+    Shards s{(shared / "shards" / name).string(), {command, (shared / "dataset").string()}, executor.get()};
+    for (const std::string& arg : training_arguments(t)) s.command.push_back(arg);
+    return s;
+  };
+  Shards c_search = shards("c-search", "train", train), cv = shards("cv", "cv", cv_train);
+  c_search.command.insert(c_search.command.end(), {"--search-epochs", std::to_string(a.search_epochs)});
+  cv.command.insert(cv.command.end(), {"--c-from", (shared / "bundle").string()});
   // In the stage keys only when set, so the runs from before the option resume as they were.
   const std::string noise_key = a.code_noise > 0.0 ? fmt::format(" code_noise={}", a.code_noise) : "";
   EvalArgs eval;
@@ -114,8 +136,9 @@ void run_pipeline_command(const PipelineArgs& a) {
                       read_png(png("loss.png"));
                     },
                     [&] {
+                      std::filesystem::create_directories(c_search.dir);
                       const Bundle b = train_and_write(training_data(), train, bundle_dir, png("loss.png"),
-                                                       png("c-search.png"));
+                                                       png("c-search.png"), &c_search);
                       const ReconstructionErrors e = reconstruction_errors(b, training_data());
                       return fmt::format("c = {:.3g}; training param MSE {:.3f}, feature MSE {:.3f}", b.c,
                                          e.param_mse, e.feature_mse);
@@ -148,11 +171,9 @@ void run_pipeline_command(const PipelineArgs& a) {
              throw FormatError(fmt::format("{}: normalized.{} is not finite", cv_json, mode));
        },
        [&] {
-         TrainOptions o = options_from(train);
-         o.finetune_epochs = a.cv_epochs, o.pretrain_epochs = a.cv_epochs / 2;
-         o.patience = a.patience;
-         o.c = read_bundle(bundle_dir, hash).c;  // the c chosen for our bundle
-         const CrossValidationResult r = cv_and_write(training_data(), o, a.folds, cv_json);
+         const TrainOptions o = cv_options(cv_train, read_bundle(bundle_dir, hash).c);  // our bundle's c
+         std::filesystem::create_directories(cv.dir);
+         const CrossValidationResult r = cv_and_write(training_data(), o, a.folds, cv_json, &cv);
          std::string line;
          for (const auto& [mode, v] : r.normalized) line += fmt::format("{} {:.3f}  ", to_string(mode), v);
          return line;
@@ -279,6 +300,17 @@ void add_pipeline_command(CLI::App& app) {
   pipeline->add_option("--yardstick", pipe->yardstick, "eval's latent quality: uniform shapes in the unit")
       ->capture_default_str()
       ->check(whole(2, 100000));
+  pipeline
+      ->add_option(
+          "--executor", pipe->executor,
+          "where the c search's candidates and cv's folds x modes run: local (this process) or slurm "
+          "(job arrays; --out on a file system the nodes share)")
+      ->check(CLI::IsMember({"local", "slurm"}))
+      ->capture_default_str();
+  pipeline->add_option("--partition", pipe->partition, "Slurm partition (default: the cluster's)");
+  pipeline->add_option("--max-jobs", pipe->max_jobs, "Slurm array tasks running at once (0: no limit)")
+      ->capture_default_str()
+      ->check(whole(0, 100000));
   pipeline->add_option("--grid-count", pipe->grid_count, "shapes per slice axis (twice as many on the line)")
       ->capture_default_str()
       ->check(whole(2, 12));

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 
 #include "commands.hpp"
 #include "procspace/features/image.hpp"
@@ -18,6 +19,7 @@
 #include "procspace/train/latent_quality.hpp"
 #include "procspace/train/pipeline.hpp"
 #include "procspace/train/plot.hpp"
+#include "procspace/train/shards.hpp"
 #include "progress.hpp"
 
 namespace procspace::cli {
@@ -42,15 +44,48 @@ std::string sibling(const std::string& bundle_dir, const std::string& suffix) {
   return base + suffix;
 }
 
-void run_train(const TrainArgs& a) {
+// Where `train --c-candidate` and `cv --fold` write their one shard (--shards), and what they print.
+struct ShardArgs {
+  std::string dir, candidate, mode, c_from;  // --shards, --c-candidate, --mode, --c-from
+  int fold = 0;                              // --fold, from 1 (0: not a shard)
+};
+
+// A --c-candidate value: exactly the double its text names (the c search's candidates print exactly).
+double candidate_value(const std::string& text) {
+  return std::strtod(text.c_str(), nullptr);
+}
+
+void run_train(const TrainArgs& a, const ShardArgs& shard) {
   const CancelScope cancel;
   options_from(a).validate();
+  if (!shard.candidate.empty()) {
+    if (shard.dir.empty()) throw Error("--c-candidate needs --shards, the folder its shard goes into");
+    check_outputs({{"dataset", a.dataset}}, {});
+    create_output_folder("--shards", shard.dir);
+    const double c = candidate_value(shard.candidate);
+    const ReconstructionErrors e =
+        run_c_shard(shard.dir, read_training_data(a.dataset), search_options(a), {}, c,
+                    [](const TrainProgress&) { check_cancel("c candidate"); });
+    fmt::print("c = {}: objective {:.5f} (params {:.5f}, features {:.5f}) -> {}\n", c, e.block_sum(),
+               e.param_mse, e.feature_mse, c_shard_path(shard.dir, c));
+    return;
+  }
+  if (a.out.empty()) throw Error("--out is required (or --c-candidate with --shards)");
+  std::unique_ptr<ShardExecutor> local;
+  Shards shards;
+  if (!shard.dir.empty()) {
+    create_output_folder("--shards", shard.dir);
+    local = local_executor(a.parallel);
+    shards = {shard.dir, {"train", a.dataset}, local.get()};
+    for (const std::string& arg : training_arguments(a)) shards.command.push_back(arg);
+    shards.command.insert(shards.command.end(), {"--search-epochs", std::to_string(a.search_epochs)});
+  }
   check_outputs({{"dataset", a.dataset}},
                 {{"--out", a.out, OutputKind::kFolder},
                  {"--out", sibling(a.out, ".loss.png"), OutputKind::kFile, {".png"}},
                  {"--out", sibling(a.out, ".c_search.png"), OutputKind::kFile, {".png"}}});
   train_and_write(read_training_data(a.dataset), a, a.out, sibling(a.out, ".loss.png"),
-                  sibling(a.out, ".c_search.png"));
+                  sibling(a.out, ".c_search.png"), local ? &shards : nullptr);
 }
 
 void run_decode(const std::string& bundle_dir, const std::string& latent_text, const std::string& out) {
@@ -80,14 +115,39 @@ void run_encode(const std::string& bundle_dir, const std::string& params_path) {
   fmt::print("{}\n", fmt::join(values, ","));
 }
 
-void run_cv(const TrainArgs& a, int folds, const std::string& json_path) {
+void run_cv(const TrainArgs& a, int folds, const std::string& json_path, const ShardArgs& shard) {
   const CancelScope cancel;
-  TrainOptions o = options_from(a);
-  o.patience = a.patience;
-  o.c = a.c == "auto" ? 3.1 : c_value(a.c);
+  const double c = !shard.c_from.empty() ? read_bundle(shard.c_from).c : a.c == "auto" ? 3.1 : c_value(a.c);
+  const TrainOptions o = cv_options(a, c);
   o.validate();
+  if (shard.fold > 0) {
+    if (shard.dir.empty() || shard.mode.empty())
+      throw Error("--fold needs --mode and --shards, the folder its shard goes into");
+    if (shard.fold > folds) throw Error(fmt::format("--fold {} is above --folds {}", shard.fold, folds));
+    check_outputs({{"dataset", a.dataset}}, {});
+    create_output_folder("--shards", shard.dir);
+    const CvShard s{parse_denoise_mode(shard.mode), shard.fold - 1};
+    const ReconstructionErrors e = run_cv_shard(shard.dir, read_training_data(a.dataset), o, folds, s,
+                                                [](const TrainProgress&) { check_cancel("cv shard"); });
+    fmt::print("cv {} fold {}/{}: e_total {:.5f} -> {}\n", shard.mode, shard.fold, folds, e.e_total,
+               cv_shard_path(shard.dir, folds, s));
+    return;
+  }
+  if (json_path.empty()) throw Error("--json is required (or --fold with --mode and --shards)");
   check_outputs({{"dataset", a.dataset}}, {{"--json", json_path, OutputKind::kFile, {".json"}}});
-  cv_and_write(read_training_data(a.dataset), o, folds, json_path);
+  std::unique_ptr<ShardExecutor> local;
+  Shards shards;
+  if (!shard.dir.empty()) {
+    create_output_folder("--shards", shard.dir);
+    local = local_executor(a.parallel);
+    shards = {shard.dir, {"cv", a.dataset}, local.get()};
+    for (const std::string& arg : training_arguments(a)) shards.command.push_back(arg);
+    const std::vector<std::string> c_args = shard.c_from.empty()
+                                                ? std::vector<std::string>{"--c", a.c}
+                                                : std::vector<std::string>{"--c-from", shard.c_from};
+    shards.command.insert(shards.command.end(), c_args.begin(), c_args.end());
+  }
+  cv_and_write(read_training_data(a.dataset), o, folds, json_path, local ? &shards : nullptr);
 }
 
 }  // namespace
@@ -110,27 +170,83 @@ TrainOptions options_from(const TrainArgs& a) {
   return o;
 }
 
+TrainOptions search_options(const TrainArgs& a) {
+  TrainOptions o = options_from(a);
+  o.finetune_epochs = a.search_epochs;
+  o.pretrain_epochs = a.search_epochs / 2;
+  o.patience = a.patience;
+  return o;
+}
+
+TrainOptions cv_options(const TrainArgs& a, double c) {
+  TrainOptions o = options_from(a);
+  o.patience = a.patience;
+  o.c = c;
+  return o;
+}
+
+std::vector<std::string> training_arguments(const TrainArgs& a) {
+  std::vector<std::string> args{"--inputs",         a.inputs,
+                                "--denoise",        a.denoise,
+                                "--epochs",         std::to_string(a.epochs),
+                                "--code",           std::to_string(a.code),
+                                "--batch",          std::to_string(a.batch),
+                                "--threads",        std::to_string(a.threads),
+                                "--patience",       std::to_string(a.patience),
+                                "--final-patience", std::to_string(a.final_patience),
+                                "--seed",           std::to_string(a.seed),
+                                "--noise",          fmt::format("{}", a.noise),
+                                "--code-noise",     fmt::format("{}", a.code_noise)};
+  if (a.pretrain_epochs >= 0)
+    args.insert(args.end(), {"--pretrain-epochs", std::to_string(a.pretrain_epochs)});
+  return args;
+}
+
 double c_value(const std::string& text) {
   return std::strtof(text.c_str(), nullptr);
 }
 
 Bundle train_and_write(const TrainingData& data, const TrainArgs& a, const std::string& out,
-                       const std::string& loss_png, const std::string& c_search_png) {
+                       const std::string& loss_png, const std::string& c_search_png, const Shards* shards) {
   TrainOptions o = options_from(a);
   std::vector<std::pair<double, double>> steps;
   if (o.inputs == InputMode::kParams) {
     o.c = 0.0;  // no feature outputs: c has no effect
   } else if (a.c == "auto") {
-    TrainOptions search = o;
-    search.finetune_epochs = a.search_epochs;
-    search.pretrain_epochs = a.search_epochs / 2;
-    search.patience = a.patience;
+    const TrainOptions search = search_options(a);
+    CSearchOptions search_shards;
+    if (shards) {
+      search_shards.lookahead = shards->executor->width() - 1;
+      search_shards.train_batch = [&](const std::vector<double>& cs) {
+        std::vector<ShardTask> tasks;
+        for (double c : cs) {
+          ShardTask task{fmt::format("c candidate {}", c), shards->command, {}, {}};
+          task.command.insert(task.command.end(),
+                              {"--c-candidate", fmt::format("{}", c), "--shards", shards->dir});
+          task.run = [&, c] {
+            run_c_shard(shards->dir, data, search, search_shards, c,
+                        [](const TrainProgress&) { check_cancel("c search"); });
+          };
+          task.done = [&, c] {
+            return read_shard(c_shard_path(shards->dir, c), c_shard_key(data, search, search_shards, c))
+                .has_value();
+          };
+          tasks.push_back(std::move(task));
+        }
+        shards->executor->run("c-search", tasks);
+        std::vector<ReconstructionErrors> errors;
+        for (double c : cs)
+          errors.push_back(
+              *read_shard(c_shard_path(shards->dir, c), c_shard_key(data, search, search_shards, c)));
+        return errors;
+      };
+    }
     fmt::print(
         "c search ({} fine-tuning epochs per candidate), objective = param MSE + feature MSE on 20% held "
         "out\n",
         a.search_epochs);
     const CSearchResult r = search_c(
-        data, search, {},
+        data, search, search_shards,
         [&](const CSearchStep& s) {
           fmt::print("  c = {:<8.4g} objective {:.5f} (params {:.5f}, features {:.5f})\n", s.c, s.objective,
                      s.param_mse, s.feature_mse);
@@ -166,17 +282,40 @@ Bundle train_and_write(const TrainingData& data, const TrainArgs& a, const std::
 }
 
 CrossValidationResult cv_and_write(const TrainingData& data, const TrainOptions& options, int folds,
-                                   const std::string& json_path) {
+                                   const std::string& json_path, const Shards* shards) {
   const auto start = std::chrono::steady_clock::now();
-  const CrossValidationResult r = cross_validate(
-      data, options, folds,
-      [&](const std::string& line) {
-        const double seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        fmt::print(stderr, "[{}] {}\n", format_duration(seconds), line);
-        check_cancel("cross-validation");
-      },
-      [](const TrainProgress&) { check_cancel("cross-validation"); });
+  const auto log = [&](const std::string& line) {
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    fmt::print(stderr, "[{}] {}\n", format_duration(seconds), line);
+    check_cancel("cross-validation");
+  };
+  const ProgressCallback progress = [](const TrainProgress&) { check_cancel("cross-validation"); };
+  CrossValidationResult r;
+  if (shards) {
+    std::vector<ShardTask> tasks;
+    std::mutex log_mutex;
+    for (const CvShard& s : cv_shards(folds)) {
+      const std::string label = fmt::format("cv {} fold {}/{}", to_string(s.mode), s.fold + 1, folds);
+      ShardTask task{label, shards->command, {}, {}};
+      task.command.insert(task.command.end(),
+                          {"--folds", std::to_string(folds), "--fold", std::to_string(s.fold + 1), "--mode",
+                           to_string(s.mode), "--shards", shards->dir});
+      task.run = [&, s, label] {
+        const ReconstructionErrors e = run_cv_shard(shards->dir, data, options, folds, s, progress);
+        const std::lock_guard<std::mutex> lock(log_mutex);
+        log(fmt::format("{}: e_total {:.5f}", label, e.e_total));
+      };
+      task.done = [&, s] {
+        return read_shard(cv_shard_path(shards->dir, folds, s), cv_shard_key(data, options, folds, s))
+            .has_value();
+      };
+      tasks.push_back(std::move(task));
+    }
+    shards->executor->run("cv", tasks);
+    r = merge_cv_shards(shards->dir, data, options, folds);
+  } else {
+    r = cross_validate(data, options, folds, log, progress);
+  }
   write_file_atomically(json_path, r.to_json() + "\n");
   for (const auto& [mode, e] : r.modes)
     fmt::print("{:<9} normalized {:.4f}  (held-out param MSE {:.4f}, feature MSE {:.4f})\n", to_string(mode),
@@ -224,10 +363,22 @@ void add_train_commands(CLI::App& app) {
         ->capture_default_str()
         ->check(finite(0.0, 1.0));
   };
+  auto shard_args = std::make_shared<ShardArgs>();
+  auto add_shards_option = [&](CLI::App* sub, const std::string& what) {
+    sub->add_option("--shards", shard_args->dir,
+                    what +
+                        " as shard files in this folder (docs/SCALING.md): those already there with the same "
+                        "options are kept");
+  };
   CLI::App* train = add_command(app, "train", "train the autoencoder on a dataset and write a bundle",
-                                [train_args] { run_train(*train_args); });
+                                [train_args, shard_args] { run_train(*train_args, *shard_args); });
   train->add_option("dataset", train_args->dataset, "dataset folder")->required();
-  train->add_option("--out", train_args->out, "bundle folder to write")->required();
+  train->add_option("--out", train_args->out, "bundle folder to write (required but with --c-candidate)");
+  add_shards_option(train, "the c search's candidates");
+  train
+      ->add_option("--c-candidate", shard_args->candidate,
+                   "train only this c search candidate, into --shards (a shard of --c auto)")
+      ->check(finite(0.0, 1e6, true));
   train->add_option("--search-epochs", train_args->search_epochs, "fine-tuning epochs per c candidate")
       ->check(whole(1, kMaxEpochs));
   add_training_options(train);
@@ -250,11 +401,18 @@ void add_train_commands(CLI::App& app) {
 
   auto cv_folds = std::make_shared<int>(10);
   auto cv_json = std::make_shared<std::string>();
-  CLI::App* cv = add_command(app, "cv", "k-fold cross-validation of the four denoising modes (Table 1)",
-                             [train_args, cv_folds, cv_json] { run_cv(*train_args, *cv_folds, *cv_json); });
+  CLI::App* cv = add_command(
+      app, "cv", "k-fold cross-validation of the four denoising modes (Table 1)",
+      [train_args, cv_folds, cv_json, shard_args] { run_cv(*train_args, *cv_folds, *cv_json, *shard_args); });
   cv->add_option("dataset", train_args->dataset, "dataset folder")->required();
   cv->add_option("--folds", *cv_folds, "folds")->check(whole(2, 1000));
-  cv->add_option("--json", *cv_json, "output JSON")->required();
+  cv->add_option("--json", *cv_json, "output JSON (required but with --fold)");
+  add_shards_option(cv, "the folds x modes");
+  cv->add_option("--fold", shard_args->fold, "train only this fold (from 1) of --mode, into --shards")
+      ->check(whole(1, 1000));
+  cv->add_option("--mode", shard_args->mode, "the denoising mode of --fold: features|params|both|none")
+      ->check(CLI::IsMember({"features", "params", "both", "none"}));
+  cv->add_option("--c-from", shard_args->c_from, "use the c of this bundle (instead of --c)");
   add_training_options(cv);
 }
 

@@ -7,6 +7,7 @@
 
 #include "procspace/train/bundle.hpp"
 #include "procspace/train/evaluation.hpp"
+#include "shard_executor.hpp"
 
 namespace procspace::cli {
 
@@ -41,17 +42,33 @@ struct GridArgs {
   std::vector<int> axes{0, 1};
 };
 
+// Where a command's shards go (train/shards.hpp): their folder, the `procspace` arguments of the command that
+// a shard task extends (`cv DATASET ... --c-from BUNDLE`, `train DATASET ...`) and what computes them.
+struct Shards {
+  std::string dir;
+  std::vector<std::string> command;
+  ShardExecutor* executor = nullptr;
+};
+
 train::TrainOptions options_from(const TrainArgs& a);
+// The options of the c search's candidates, and of cv's trainings with feature weight c.
+train::TrainOptions search_options(const TrainArgs& a);
+train::TrainOptions cv_options(const TrainArgs& a, double c);
+// Command-line options that give `train` or `cv` a's training options (all but --c and --search-epochs).
+std::vector<std::string> training_arguments(const TrainArgs& a);
 // A --c value other than "auto" (checked by word_or_finite), rounded to float as it always was.
 double c_value(const std::string& text);
 
-// Trains (with the c search for --c auto), writes the bundle to `out`, its loss curve to `loss_png` and the
-// c search plot to `c_search_png`; prints what it did.
+// Trains (with the c search for --c auto, its candidates as `shards` where given), writes the bundle to
+// `out`, its loss curve to `loss_png` and the c search plot to `c_search_png`; prints what it did.
 train::Bundle train_and_write(const train::TrainingData& data, const TrainArgs& a, const std::string& out,
-                              const std::string& loss_png, const std::string& c_search_png);
-// Table 1: cross-validation of the four denoising modes, written to `json_path` and printed.
+                              const std::string& loss_png, const std::string& c_search_png,
+                              const Shards* shards = nullptr);
+// Table 1: cross-validation of the four denoising modes (its folds x modes as `shards` where given), written
+// to `json_path` and printed.
 train::CrossValidationResult cv_and_write(const train::TrainingData& data, const train::TrainOptions& options,
-                                          int folds, const std::string& json_path);
+                                          int folds, const std::string& json_path,
+                                          const Shards* shards = nullptr);
 // eq. 7 against `base` per density (none without a baseline) and the latent quality of both; prints the
 // tables, writes a.json, a.plot and a.reach_sheet where given, and returns the JSON.
 nlohmann::json eval_and_write(const train::Bundle& ours, const train::Bundle* base, const EvalArgs& a);

@@ -13,6 +13,7 @@ foreach(folder models storage features sampling train study explorer cli)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
   list(FILTER sources EXCLUDE REGEX "/features/qt_coexistence_test\\.cpp$")  # built alone below, with Qt6
   list(FILTER sources EXCLUDE REGEX "_pg_test\\.cpp$")  # against a PostgreSQL server, built below
+  list(FILTER sources EXCLUDE REGEX "/cli/slurm_pipeline_test\\.cpp$")  # built alone below, on a Slurm cluster
   if(sources AND TARGET procspace_${folder})
     add_executable(procspace_${folder}_tests ${sources})
     target_link_libraries(procspace_${folder}_tests PRIVATE procspace_test_common GTest::gtest_main
@@ -73,4 +74,19 @@ endif()
 # The CLI tests run the real procspace binary.
 if(TARGET procspace_cli_tests AND TARGET procspace)
   add_dependencies(procspace_cli_tests procspace)
+endif()
+
+# The Slurm executor's test runs on a single-node cluster that a fixture starts and stops (scripts/local-slurm).
+if(TARGET procspace)
+  add_executable(procspace_slurm_tests ${CMAKE_CURRENT_SOURCE_DIR}/cli/slurm_pipeline_test.cpp)
+  target_link_libraries(procspace_slurm_tests PRIVATE procspace_test_common GTest::gtest_main)
+  add_dependencies(procspace_slurm_tests procspace)
+  set(slurm_cluster ${PROJECT_BINARY_DIR}/slurm-cluster)
+  add_test(NAME SlurmCluster.Start COMMAND ${PROJECT_SOURCE_DIR}/scripts/local-slurm start ${slurm_cluster})
+  add_test(NAME SlurmCluster.Stop COMMAND ${PROJECT_SOURCE_DIR}/scripts/local-slurm stop ${slurm_cluster})
+  add_test(NAME SlurmPipeline COMMAND procspace_slurm_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+  set_tests_properties(SlurmCluster.Start PROPERTIES FIXTURES_SETUP slurm LABELS cli TIMEOUT 120)
+  set_tests_properties(SlurmCluster.Stop PROPERTIES FIXTURES_CLEANUP slurm LABELS cli)
+  set_tests_properties(SlurmPipeline PROPERTIES FIXTURES_REQUIRED slurm LABELS cli TIMEOUT 600
+                       ENVIRONMENT SLURM_CONF=${slurm_cluster}/slurm.conf)
 endif()

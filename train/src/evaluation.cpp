@@ -53,9 +53,11 @@ ReconstructionErrors reconstruction_errors(const Bundle& bundle, const TrainingD
   return e;
 }
 
-CSearchResult search_c(const TrainingData& data, const TrainOptions& options, const CSearchOptions& search,
-                       const std::function<void(const CSearchStep&)>& on_step,
-                       const ProgressCallback& progress) {
+namespace {
+
+// The c search's seeded split of data: (training rows, held-out rows). Throws Error for bad options.
+std::pair<TrainingData, TrainingData> c_search_split(const TrainingData& data, const TrainOptions& options,
+                                                     const CSearchOptions& search) {
   if (options.inputs != InputMode::kParamsAndFeatures)
     throw Error("the c search needs params+features inputs");
   if (!(search.start > 0.0 && search.factor > 1.0 && search.max_steps >= 1))
@@ -67,29 +69,62 @@ CSearchResult search_c(const TrainingData& data, const TrainOptions& options, co
     throw Error(fmt::format("c search: {} samples cannot give a validation split of {}", data.size(),
                             search.validation_fraction));
   const auto [held_rows, train_rows] = split_rows(data.size(), held, options.seed ^ 0x5eedc0ffeeull);
-  const TrainingData train_data = select_rows(data, train_rows), held_data = select_rows(data, held_rows);
+  return {select_rows(data, train_rows), select_rows(data, held_rows)};
+}
+
+ReconstructionErrors candidate_errors(const TrainingData& train_data, const TrainingData& held_data,
+                                      const TrainOptions& options, const CSearchOptions& search, double c,
+                                      const ProgressCallback& progress) {
+  TrainOptions o = independent_training(options, train_data.size());
+  o.c = c;
+  return reconstruction_errors(
+      search.train ? search.train(train_data, o, progress) : train_autoencoder(train_data, o, progress),
+      held_data);
+}
+
+}  // namespace
+
+ReconstructionErrors c_candidate_errors(const TrainingData& data, const TrainOptions& options,
+                                        const CSearchOptions& search, double c,
+                                        const ProgressCallback& progress) {
+  const auto [train_data, held_data] = c_search_split(data, options, search);
+  return candidate_errors(train_data, held_data, options, search, c, progress);
+}
+
+CSearchResult search_c(const TrainingData& data, const TrainOptions& options, const CSearchOptions& search,
+                       const std::function<void(const CSearchStep&)>& on_step,
+                       const ProgressCallback& progress) {
+  const auto [train_data, held_data] = c_search_split(data, options, search);
+  const int lookahead = search.lookahead >= 0 ? search.lookahead : (options.parallel_trainings > 1 ? 1 : 0);
+  const auto train_batch = [&](const std::vector<double>& cs) {
+    if (search.train_batch) return search.train_batch(cs);
+    std::vector<ReconstructionErrors> errors(cs.size());
+    parallel_for(static_cast<Eigen::Index>(cs.size()), options.parallel_trainings, [&](Eigen::Index i) {
+      errors[static_cast<size_t>(i)] =
+          candidate_errors(train_data, held_data, options, search, cs[static_cast<size_t>(i)], progress);
+    });
+    return errors;
+  };
 
   CSearchResult result;
   std::map<double, ReconstructionErrors> trained;  // also candidates trained ahead that the search skips
   std::map<double, double> tried;                  // the steps taken
   auto budget_left = [&] { return static_cast<int>(result.steps.size()) < search.max_steps; };
-  // The objective at c as the greedy search visits it. With parallel trainings, `guess` (the candidate
-  // the search tries next if c improves) trains beside c: the same steps and result as one at a time.
-  auto evaluate_c = [&](double c, double guess) {
+  // The objective at c as the greedy search visits it. Beside c train up to `lookahead` of `next` (the
+  // candidates the search tries next if c improves), within the budget: the same steps and result.
+  auto evaluate_c = [&](double c, const std::vector<double>& next) {
     if (auto it = tried.find(c); it != tried.end()) return it->second;
     if (!trained.count(c)) {
       std::vector<double> batch{c};
-      if (options.parallel_trainings > 1 && !trained.count(guess) &&
-          static_cast<int>(result.steps.size()) + 2 <= search.max_steps)
-        batch.push_back(guess);
-      std::vector<ReconstructionErrors> errors(batch.size());
-      parallel_for(static_cast<Eigen::Index>(batch.size()), options.parallel_trainings, [&](Eigen::Index i) {
-        TrainOptions o = independent_training(options, train_data.size());
-        o.c = batch[static_cast<size_t>(i)];
-        errors[static_cast<size_t>(i)] = reconstruction_errors(
-            search.train ? search.train(train_data, o, progress) : train_autoencoder(train_data, o, progress),
-            held_data);
-      });
+      const size_t width = std::min(static_cast<size_t>(lookahead) + 1,
+                                    static_cast<size_t>(search.max_steps) - result.steps.size());
+      for (double guess : next)
+        if (batch.size() < width && !trained.count(guess) && !tried.count(guess) &&
+            std::find(batch.begin(), batch.end(), guess) == batch.end())
+          batch.push_back(guess);
+      const std::vector<ReconstructionErrors> errors = train_batch(batch);
+      if (errors.size() != batch.size())
+        throw Error(fmt::format("c search: {} results for {} candidates", errors.size(), batch.size()));
       for (size_t i = 0; i < batch.size(); ++i) trained[batch[i]] = errors[i];
     }
     const ReconstructionErrors& e = trained.at(c);
@@ -99,14 +134,23 @@ CSearchResult search_c(const TrainingData& data, const TrainOptions& options, co
     tried[c] = step.objective;
     return step.objective;
   };
+  // c * dir, c * dir^2, ...: the walk's next candidates.
+  const auto walk = [&](double c, double dir) {
+    std::vector<double> cs;
+    for (int k = 0; k < lookahead; ++k) cs.push_back(c *= dir);
+    return cs;
+  };
 
-  double best = search.start, best_value = evaluate_c(best, best * search.factor);
+  std::vector<double> first;  // up and down from the start, alternating
+  for (int k = 1; static_cast<int>(first.size()) < lookahead; ++k)
+    for (double dir : {search.factor, 1.0 / search.factor}) first.push_back(search.start * std::pow(dir, k));
+  double best = search.start, best_value = evaluate_c(best, first);
   // Greedy: pick the improving direction, walk while the objective drops.
   for (double dir : {search.factor, 1.0 / search.factor}) {
     bool moved = false;
     while (budget_left()) {
       const double next = best * dir;
-      const double value = evaluate_c(next, next * dir);
+      const double value = evaluate_c(next, walk(next, dir));
       if (value >= best_value) break;
       best = next, best_value = value, moved = true;
     }
@@ -117,7 +161,7 @@ CSearchResult search_c(const TrainingData& data, const TrainOptions& options, co
   for (double dir : {step, 1.0 / step}) {
     if (!budget_left()) break;
     const double next = center * dir;
-    const double value = evaluate_c(next, center / dir);
+    const double value = evaluate_c(next, {center / dir});
     if (value < best_value) best = next, best_value = value;
   }
   result.best_c = best;
@@ -141,37 +185,46 @@ std::string CrossValidationResult::to_json() const {
       .dump(2);
 }
 
-CrossValidationResult cross_validate(const TrainingData& data, const TrainOptions& options, int folds,
-                                     const std::function<void(const std::string&)>& log,
-                                     const ProgressCallback& progress) {
+namespace {
+
+// The folds' seeded row order: row order[i] is held out in fold i % folds.
+std::vector<Eigen::Index> fold_order(const TrainingData& data, const TrainOptions& options, int folds) {
   data.validate();
   if (folds < 2 || folds > data.size())
     throw Error(fmt::format("cross-validation: {} folds for {} samples (need 2 <= folds <= samples)", folds,
                             data.size()));
-  // A plain variable, not a structured binding: clang 14 (scripts/sanitize) cannot capture those in lambdas.
-  const std::vector<Eigen::Index> order =
-      split_rows(data.size(), static_cast<size_t>(data.size()), options.seed ^ 0xf01d5ull).first;
+  return split_rows(data.size(), static_cast<size_t>(data.size()), options.seed ^ 0xf01d5ull).first;
+}
+
+ReconstructionErrors fold_errors(const TrainingData& data, const std::vector<Eigen::Index>& order,
+                                 const TrainOptions& options, int folds, DenoiseMode mode, int fold,
+                                 const ProgressCallback& progress) {
+  std::vector<Eigen::Index> test_rows, train_rows;
+  for (size_t i = 0; i < order.size(); ++i)
+    (static_cast<int>(i % static_cast<size_t>(folds)) == fold ? test_rows : train_rows).push_back(order[i]);
+  TrainOptions o = independent_training(options, static_cast<Eigen::Index>(train_rows.size()));
+  o.denoise = mode;
+  return reconstruction_errors(train_autoencoder(select_rows(data, train_rows), o, progress),
+                               select_rows(data, test_rows));
+}
+
+}  // namespace
+
+ReconstructionErrors cross_validate_fold(const TrainingData& data, const TrainOptions& options, int folds,
+                                         DenoiseMode mode, int fold, const ProgressCallback& progress) {
+  const std::vector<Eigen::Index> order = fold_order(data, options, folds);
+  if (fold < 0 || fold >= folds)
+    throw Error(fmt::format("cross-validation: fold {} of {} (folds count from 0)", fold, folds));
+  return fold_errors(data, order, options, folds, mode, fold, progress);
+}
+
+CrossValidationResult merge_cross_validation(int folds, const std::vector<ReconstructionErrors>& errors) {
+  const std::vector<DenoiseMode>& modes = kCrossValidationModes;
+  if (folds < 1 || errors.size() != modes.size() * static_cast<size_t>(folds))
+    throw Error(fmt::format("cross-validation: {} results for {} folds x {} modes", errors.size(), folds,
+                            modes.size()));
   CrossValidationResult result;
   result.folds = folds;
-  const std::vector<DenoiseMode> modes{DenoiseMode::kFeatures, DenoiseMode::kParams, DenoiseMode::kBoth,
-                                       DenoiseMode::kNone};
-  // Every (mode, fold) training is independent: parallel_trainings at a time, summed in a fixed order.
-  std::vector<ReconstructionErrors> errors(modes.size() * static_cast<size_t>(folds));
-  std::mutex log_mutex;
-  parallel_for(static_cast<Eigen::Index>(errors.size()), options.parallel_trainings, [&](Eigen::Index task) {
-    const DenoiseMode mode = modes[static_cast<size_t>(task) / static_cast<size_t>(folds)];
-    const int k = static_cast<int>(task % folds);
-    std::vector<Eigen::Index> test_rows, train_rows;
-    for (size_t i = 0; i < order.size(); ++i)
-      (static_cast<int>(i % static_cast<size_t>(folds)) == k ? test_rows : train_rows).push_back(order[i]);
-    TrainOptions o = independent_training(options, static_cast<Eigen::Index>(train_rows.size()));
-    o.denoise = mode;
-    const ReconstructionErrors e = reconstruction_errors(
-        train_autoencoder(select_rows(data, train_rows), o, progress), select_rows(data, test_rows));
-    errors[static_cast<size_t>(task)] = e;
-    const std::lock_guard<std::mutex> lock(log_mutex);
-    if (log) log(fmt::format("cv {} fold {}/{}: e_total {:.5f}", to_string(mode), k + 1, folds, e.e_total));
-  });
   for (size_t m = 0; m < modes.size(); ++m) {
     ReconstructionErrors sum;
     std::vector<double> per_fold;
@@ -189,6 +242,25 @@ CrossValidationResult cross_validate(const TrainingData& data, const TrainOption
   for (const auto& [mode, e] : result.modes)
     result.normalized.emplace_back(mode, reference > 0 ? e.e_total / reference : 0.0);
   return result;
+}
+
+CrossValidationResult cross_validate(const TrainingData& data, const TrainOptions& options, int folds,
+                                     const std::function<void(const std::string&)>& log,
+                                     const ProgressCallback& progress) {
+  const std::vector<Eigen::Index> order = fold_order(data, options, folds);
+  const std::vector<DenoiseMode>& modes = kCrossValidationModes;
+  // Every (mode, fold) training is independent: parallel_trainings at a time, summed in a fixed order.
+  std::vector<ReconstructionErrors> errors(modes.size() * static_cast<size_t>(folds));
+  std::mutex log_mutex;
+  parallel_for(static_cast<Eigen::Index>(errors.size()), options.parallel_trainings, [&](Eigen::Index task) {
+    const DenoiseMode mode = modes[static_cast<size_t>(task) / static_cast<size_t>(folds)];
+    const int k = static_cast<int>(task % folds);
+    const ReconstructionErrors e = fold_errors(data, order, options, folds, mode, k, progress);
+    errors[static_cast<size_t>(task)] = e;
+    const std::lock_guard<std::mutex> lock(log_mutex);
+    if (log) log(fmt::format("cv {} fold {}/{}: e_total {:.5f}", to_string(mode), k + 1, folds, e.e_total));
+  });
+  return merge_cross_validation(folds, errors);
 }
 
 }  // namespace procspace::train

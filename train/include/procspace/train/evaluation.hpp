@@ -37,7 +37,19 @@ struct CSearchOptions {
   double validation_fraction = 0.2;
   // Trains one candidate: train_autoencoder unless set (a test injects a trainer that needs no LibTorch).
   std::function<Bundle(const TrainingData&, const TrainOptions&, const ProgressCallback&)> train = {};
+  // Candidates trained beside each one the search needs, those it would try next (-1: one with parallel
+  // trainings, else none). The steps and the result never depend on it, only the wall time.
+  int lookahead = -1;
+  // Trains a batch of candidates and returns c_candidate_errors of each, in order: in this process,
+  // options.parallel_trainings at a time, unless set (the pipeline's executors run them as shards).
+  std::function<std::vector<ReconstructionErrors>(const std::vector<double>& cs)> train_batch = {};
 };
+// The errors on the c search's held-out rows of candidate c, trained on its training rows: one candidate of
+// search_c, computed alone (a shard of the search, `procspace train --c-candidate`).
+ReconstructionErrors c_candidate_errors(const TrainingData& data, const TrainOptions& options,
+                                        const CSearchOptions& search, double c,
+                                        const ProgressCallback& progress = {});
+
 // Greedy search: from `start`, move up or down by `factor` while the objective drops, then try the two
 // sqrt(factor) neighbours of the best. Each candidate trains with `options` (c replaced) on the training
 // rows (early stopping on options.validation_fraction of them). With options.parallel_trainings > 1 the
@@ -59,6 +71,16 @@ struct CrossValidationResult {
   // {"folds", "raw": {...}, "normalized": {"features", "params": 1.0, ...}, "fold_e_total": {mode: [...]}}
   std::string to_json() const;
 };
+// The denoising modes cross_validate compares, in the order of its results.
+inline const std::vector<DenoiseMode> kCrossValidationModes{DenoiseMode::kFeatures, DenoiseMode::kParams,
+                                                            DenoiseMode::kBoth, DenoiseMode::kNone};
+// One training of cross_validate: mode `mode` on every fold but `fold` (0-based), its errors on that fold.
+// cross_validate is these folds x modes and merge_cross_validation; a scheduler runs them as shards.
+ReconstructionErrors cross_validate_fold(const TrainingData& data, const TrainOptions& options, int folds,
+                                         DenoiseMode mode, int fold, const ProgressCallback& progress = {});
+// Table 1 from the errors of every (mode, fold): errors[m * folds + k] for mode kCrossValidationModes[m].
+CrossValidationResult merge_cross_validation(int folds, const std::vector<ReconstructionErrors>& errors);
+
 // k-fold cross-validation (seeded shuffle) of the four denoising modes, training with `options` (early
 // stopping on options.validation_fraction of each fold's training rows, never on the held-out fold), up to
 // options.parallel_trainings folds at once; the result does not depend on it. `progress` and `log` reach
