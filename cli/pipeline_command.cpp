@@ -44,6 +44,8 @@ nlohmann::json read_json_file(const std::string& path) {
 void run_pipeline_command(const PipelineArgs& a) {
   const CancelScope cancel;
   const ProceduralModel& m = model(a.model);
+  if (a.executor != "slurm" && (!a.partition.empty() || a.max_jobs > 0))
+    throw Error("--partition and --max-jobs are options of --executor slurm");
   if (a.folds > static_cast<int>(a.target))
     throw Error(fmt::format("--folds {} is above --target {}", a.folds, a.target));
   check_outputs({}, {{"--out", a.out, OutputKind::kFolderInto}});
@@ -57,7 +59,7 @@ void run_pipeline_command(const PipelineArgs& a) {
   // The c search's candidates and cv's folds x modes are shards (train/shards.hpp), in this process or as
   // Slurm array tasks running `procspace train --c-candidate` and `procspace cv --fold` (docs/SCALING.md).
   const std::filesystem::path shared = std::filesystem::absolute(dir);
-  std::unique_ptr<ShardExecutor> executor;
+  std::shared_ptr<ShardExecutor> executor;
   if (a.executor == "slurm")
     executor = slurm_executor({a.partition, a.max_jobs, (shared / "slurm").string(),
                                std::filesystem::read_symlink("/proc/self/exe").string()});
@@ -76,14 +78,11 @@ void run_pipeline_command(const PipelineArgs& a) {
   train.code_noise = a.code_noise;
   TrainArgs cv_train = train;
   cv_train.epochs = a.cv_epochs;
-  const auto shards = [&](const std::string& name, const std::string& command, const TrainArgs& t) {
-    Shards s{(shared / "shards" / name).string(), {command, (shared / "dataset").string()}, executor.get()};
-    for (const std::string& arg : training_arguments(t)) s.command.push_back(arg);
-    return s;
-  };
-  Shards c_search = shards("c-search", "train", train), cv = shards("cv", "cv", cv_train);
-  c_search.command.insert(c_search.command.end(), {"--search-epochs", std::to_string(a.search_epochs)});
-  cv.command.insert(cv.command.end(), {"--c-from", (shared / "bundle").string()});
+  const std::string shared_dataset = (shared / "dataset").string();
+  const Shards c_search = make_shards((shared / "shards" / "c-search").string(), "train", shared_dataset,
+                                      train, {"--search-epochs", std::to_string(a.search_epochs)}, executor);
+  const Shards cv = make_shards((shared / "shards" / "cv").string(), "cv", shared_dataset, cv_train,
+                                {"--c-from", (shared / "bundle").string()}, executor);
   // In the stage keys only when set, so the runs from before the option resume as they were.
   const std::string noise_key = a.code_noise > 0.0 ? fmt::format(" code_noise={}", a.code_noise) : "";
   EvalArgs eval;

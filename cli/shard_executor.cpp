@@ -11,6 +11,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <sstream>
 #include <thread>
 
 #include "procspace/models/atomic_file.hpp"
@@ -164,8 +166,11 @@ class SlurmExecutor : public ShardExecutor {
   int width() const override { return options_.max_jobs > 0 ? std::min(options_.max_jobs, 4) : 4; }
 
  private:
-  // Polls squeue until no task of `job` is pending or running; Ctrl-C cancels the job (scancel).
+  // Polls squeue until no task of `job` is pending or running, saying every 30 s what its tasks wait for;
+  // Ctrl-C cancels the job (scancel).
   static void wait_for(const std::string& job) {
+    const auto start = std::chrono::steady_clock::now();
+    auto next_report = start + std::chrono::seconds(30);
     for (;;) {
       try {
         check_cancel("Slurm job " + job);
@@ -173,10 +178,25 @@ class SlurmExecutor : public ShardExecutor {
         run_command({"scancel", job});
         throw;
       }
-      const CommandResult r = run_command({"squeue", "--noheader", "--jobs=" + job, "--format=%i"});
+      const CommandResult r = run_command({"squeue", "--noheader", "--jobs=" + job, "--format=%T (%r)"});
       if (r.code != 0 && r.output.find("Invalid job id") == std::string::npos)
         throw Error(fmt::format("squeue failed while waiting for Slurm job {}: {}", job, trimmed(r.output)));
       if (r.code != 0 || trimmed(r.output).empty()) return;
+      if (std::chrono::steady_clock::now() >= next_report) {
+        std::map<std::string, int> states;  // "PENDING (Resources)" -> tasks (a pending range counts once)
+        std::istringstream lines(r.output);
+        for (std::string line; std::getline(lines, line);)
+          if (!trimmed(line).empty()) ++states[trimmed(line)];
+        std::string summary;
+        for (const auto& [state, count] : states)
+          summary += fmt::format("{}{} {}", summary.empty() ? "" : ", ", count, state);
+        fmt::print("  waiting {} s for Slurm job {}: {}\n",
+                   std::chrono::duration_cast<std::chrono::seconds>(std::chrono::steady_clock::now() - start)
+                       .count(),
+                   job, summary);
+        std::fflush(stdout);
+        next_report += std::chrono::seconds(30);
+      }
       std::this_thread::sleep_for(std::chrono::seconds(1));
     }
   }

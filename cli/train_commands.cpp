@@ -71,21 +71,16 @@ void run_train(const TrainArgs& a, const ShardArgs& shard) {
     return;
   }
   if (a.out.empty()) throw Error("--out is required (or --c-candidate with --shards)");
-  std::unique_ptr<ShardExecutor> local;
-  Shards shards;
-  if (!shard.dir.empty()) {
-    create_output_folder("--shards", shard.dir);
-    local = local_executor(a.parallel);
-    shards = {shard.dir, {"train", a.dataset}, local.get()};
-    for (const std::string& arg : training_arguments(a)) shards.command.push_back(arg);
-    shards.command.insert(shards.command.end(), {"--search-epochs", std::to_string(a.search_epochs)});
-  }
   check_outputs({{"dataset", a.dataset}},
                 {{"--out", a.out, OutputKind::kFolder},
                  {"--out", sibling(a.out, ".loss.png"), OutputKind::kFile, {".png"}},
                  {"--out", sibling(a.out, ".c_search.png"), OutputKind::kFile, {".png"}}});
+  const Shards shards =
+      make_shards(shard.dir, "train", a.dataset, a, {"--search-epochs", std::to_string(a.search_epochs)},
+                  local_executor(a.parallel));
+  if (!shard.dir.empty()) create_output_folder("--shards", shard.dir);
   train_and_write(read_training_data(a.dataset), a, a.out, sibling(a.out, ".loss.png"),
-                  sibling(a.out, ".c_search.png"), local ? &shards : nullptr);
+                  sibling(a.out, ".c_search.png"), shard.dir.empty() ? nullptr : &shards);
 }
 
 void run_decode(const std::string& bundle_dir, const std::string& latent_text, const std::string& out) {
@@ -135,19 +130,12 @@ void run_cv(const TrainArgs& a, int folds, const std::string& json_path, const S
   }
   if (json_path.empty()) throw Error("--json is required (or --fold with --mode and --shards)");
   check_outputs({{"dataset", a.dataset}}, {{"--json", json_path, OutputKind::kFile, {".json"}}});
-  std::unique_ptr<ShardExecutor> local;
-  Shards shards;
-  if (!shard.dir.empty()) {
-    create_output_folder("--shards", shard.dir);
-    local = local_executor(a.parallel);
-    shards = {shard.dir, {"cv", a.dataset}, local.get()};
-    for (const std::string& arg : training_arguments(a)) shards.command.push_back(arg);
-    const std::vector<std::string> c_args = shard.c_from.empty()
-                                                ? std::vector<std::string>{"--c", a.c}
-                                                : std::vector<std::string>{"--c-from", shard.c_from};
-    shards.command.insert(shards.command.end(), c_args.begin(), c_args.end());
-  }
-  cv_and_write(read_training_data(a.dataset), o, folds, json_path, local ? &shards : nullptr);
+  const Shards shards = make_shards(shard.dir, "cv", a.dataset, a,
+                                    shard.c_from.empty() ? std::vector<std::string>{"--c", a.c}
+                                                         : std::vector<std::string>{"--c-from", shard.c_from},
+                                    local_executor(a.parallel));
+  if (!shard.dir.empty()) create_output_folder("--shards", shard.dir);
+  cv_and_write(read_training_data(a.dataset), o, folds, json_path, shard.dir.empty() ? nullptr : &shards);
 }
 
 }  // namespace
@@ -200,6 +188,15 @@ std::vector<std::string> training_arguments(const TrainArgs& a) {
   if (a.pretrain_epochs >= 0)
     args.insert(args.end(), {"--pretrain-epochs", std::to_string(a.pretrain_epochs)});
   return args;
+}
+
+Shards make_shards(const std::string& dir, const std::string& command, const std::string& dataset,
+                   const TrainArgs& a, const std::vector<std::string>& extra,
+                   std::shared_ptr<ShardExecutor> executor) {
+  Shards s{dir, {command, dataset}, std::move(executor)};
+  for (const std::string& arg : training_arguments(a)) s.command.push_back(arg);
+  s.command.insert(s.command.end(), extra.begin(), extra.end());
+  return s;
 }
 
 double c_value(const std::string& text) {

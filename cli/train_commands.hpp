@@ -1,6 +1,7 @@
 // What the autoencoder commands (train, cv, eval, grid) share with `procspace pipeline`, which runs them as
 // stages: their arguments and the functions that do their work and print their lines.
 #pragma once
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -47,8 +48,12 @@ struct GridArgs {
 struct Shards {
   std::string dir;
   std::vector<std::string> command;
-  ShardExecutor* executor = nullptr;
+  std::shared_ptr<ShardExecutor> executor;
 };
+// Shards in `dir` whose tasks run `procspace COMMAND DATASET` with a's training options and `extra`.
+Shards make_shards(const std::string& dir, const std::string& command, const std::string& dataset,
+                   const TrainArgs& a, const std::vector<std::string>& extra,
+                   std::shared_ptr<ShardExecutor> executor);
 
 train::TrainOptions options_from(const TrainArgs& a);
 // The options of the c search's candidates, and of cv's trainings with feature weight c.

@@ -21,6 +21,13 @@ const std::string kTinyPipeline =
     "pipeline containers --target 12 --max-iter 2 --threads 2 --epochs 4 --search-epochs 2 --folds 2 "
     "--cv-epochs 2 --densities 2 --latent-grid 2 --yardstick 4 --grid-count 2 --tile 32";
 
+// A pipeline on Slurm, stopped after 4 minutes (then its "waiting for Slurm job" lines say what it waited
+// for, and the cluster's log tails are in the fixture's SlurmCluster.Stop output).
+RunResult run_on_slurm(const std::string& args) {
+  const SplitResult r = run_split("timeout 240 " + procspace_binary(), args + " --executor slurm");
+  return {r.code, r.out + r.err};
+}
+
 class SlurmPipeline : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -47,8 +54,7 @@ TEST_F(SlurmPipeline, FailedShardIsReportedRerunResumesAndOutputsEqualLocal) {
   // A folder where one cv shard's file goes: that array task fails to write it.
   const fs::path blocked = slurm / "shards" / "cv" / "cv-2-of-2-params.json";
   fs::create_directories(blocked);
-  const RunResult failed =
-      run_procspace(kTinyPipeline + " --executor slurm --max-jobs 2 --out " + slurm.string());
+  const RunResult failed = run_on_slurm(kTinyPipeline + " --max-jobs 2 --out " + slurm.string());
   EXPECT_EQ(failed.code, 2) << failed.output;
   EXPECT_NE(failed.output.find("Slurm job array"), std::string::npos) << failed.output;
   EXPECT_NE(failed.output.find("cv: 1 of 8 shards failed on Slurm: cv params fold 2/2 (log " +
@@ -58,7 +64,7 @@ TEST_F(SlurmPipeline, FailedShardIsReportedRerunResumesAndOutputsEqualLocal) {
   EXPECT_FALSE(fs::exists(slurm / "cv.json"));
 
   fs::remove(blocked);
-  const RunResult resumed = run_procspace(kTinyPipeline + " --executor slurm --out " + slurm.string());
+  const RunResult resumed = run_on_slurm(kTinyPipeline + " --out " + slurm.string());
   ASSERT_EQ(resumed.code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("[2/6] bundle: valid output kept"), std::string::npos) << resumed.output;
   EXPECT_NE(resumed.output.find("cv: 1 shard as Slurm job array"), std::string::npos) << resumed.output;
