@@ -370,7 +370,7 @@ void add_train_commands(CLI::App& app) {
   CLI::App* train = add_command(app, "train", "train the autoencoder on a dataset and write a bundle",
                                 [train_args, shard_args] { run_train(*train_args, *shard_args); });
   train->add_option("dataset", train_args->dataset, "dataset folder")->required();
-  train->add_option("--out", train_args->out, "bundle folder to write (required but with --c-candidate)");
+  train->add_option("--out", train_args->out, "bundle folder to write (required unless --c-candidate)");
   add_shards_option(train, "the c search's candidates");
   train
       ->add_option("--c-candidate", shard_args->candidate,
@@ -403,7 +403,7 @@ void add_train_commands(CLI::App& app) {
       [train_args, cv_folds, cv_json, shard_args] { run_cv(*train_args, *cv_folds, *cv_json, *shard_args); });
   cv->add_option("dataset", train_args->dataset, "dataset folder")->required();
   cv->add_option("--folds", *cv_folds, "folds")->check(whole(2, 1000));
-  cv->add_option("--json", *cv_json, "output JSON (required but with --fold)");
+  cv->add_option("--json", *cv_json, "output JSON (required unless --fold)");
   add_shards_option(cv, "the folds x modes");
   cv->add_option("--fold", shard_args->fold, "train only this fold (from 1) of --mode, into --shards")
       ->check(whole(1, 1000));
