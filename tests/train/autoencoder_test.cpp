@@ -489,6 +489,30 @@ TEST(Evaluation, CSearchWalksTowardsTheOptimumThenRefines) {
     }
 }
 
+// Waves of candidates (the pipeline's executors: lookahead 3) take the steps one at a time takes, trained in
+// fewer batches, never more at once than the budget left.
+TEST(Evaluation, CSearchInWavesTakesTheSameSteps) {
+  const TrainingData data = make_synthetic_data(40, 4, 6, 2);
+  for (const double optimum : {4.0, 0.25, 1.0}) {
+    std::vector<TrainOptions> trained;
+    const CSearchResult alone = search_c(data, tiny_options(), search_with_optimum(optimum, &trained));
+    CSearchOptions waves = search_with_optimum(optimum, &trained);
+    waves.lookahead = 3;
+    std::vector<size_t> batches;
+    waves.train_batch = [&](const std::vector<double>& cs) {
+      batches.push_back(cs.size());
+      std::vector<ReconstructionErrors> errors;
+      for (double c : cs) errors.push_back(c_candidate_errors(data, tiny_options(), waves, c));
+      return errors;
+    };
+    const CSearchResult r = search_c(data, tiny_options(), waves);
+    EXPECT_EQ(tried(r), tried(alone)) << optimum;
+    EXPECT_EQ(r.best_c, alone.best_c) << optimum;
+    EXPECT_LT(batches.size(), alone.steps.size()) << optimum;
+    for (size_t b : batches) EXPECT_LE(b, 4u);
+  }
+}
+
 TEST(Evaluation, CSearchStopsAtItsBudgetAndRefusesBadInputs) {
   const TrainingData data = make_synthetic_data(40, 4, 6, 2);
   std::vector<TrainOptions> trained;

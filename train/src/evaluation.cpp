@@ -141,9 +141,9 @@ CSearchResult search_c(const TrainingData& data, const TrainOptions& options, co
     return cs;
   };
 
-  std::vector<double> first;  // up and down from the start, alternating
-  for (int k = 1; static_cast<int>(first.size()) < lookahead; ++k)
-    for (double dir : {search.factor, 1.0 / search.factor}) first.push_back(search.start * std::pow(dir, k));
+  std::vector<double> first;  // up and down from the start, alternating, as the walk multiplies
+  for (double up = search.start, down = search.start; static_cast<int>(first.size()) < lookahead;)
+    first.insert(first.end(), {up *= search.factor, down *= 1.0 / search.factor});
   double best = search.start, best_value = evaluate_c(best, first);
   // Greedy: pick the improving direction, walk while the objective drops.
   for (double dir : {search.factor, 1.0 / search.factor}) {
