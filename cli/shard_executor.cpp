@@ -133,11 +133,8 @@ class SlurmExecutor : public ShardExecutor {
     text += "esac\necho \"no shard for array task $SLURM_ARRAY_TASK_ID\" >&2\nexit 2\n";
     write_file_atomically(script, text);
 
-    std::vector<std::string> sbatch{"sbatch",
-                                    "--parsable",
-                                    "--job-name=procspace-" + stage,
+    std::vector<std::string> sbatch{"sbatch", "--parsable", "--job-name=procspace-" + stage,
                                     "--cpus-per-task=1",
-                                    "--chdir=" + std::filesystem::current_path().string(),
                                     "--output=" + options_.log_dir + "/" + stage + "-%A_%a.log"};
     sbatch.push_back(fmt::format("--array=0-{}{}", missing.size() - 1,
                                  options_.max_jobs > 0 ? fmt::format("%{}", options_.max_jobs) : ""));
@@ -150,17 +147,20 @@ class SlurmExecutor : public ShardExecutor {
     std::fflush(stdout);
     wait_for(job);
 
+    constexpr size_t kNamed = 3;  // failed tasks named with their log; the rest are counted
     std::vector<std::string> failed;
+    size_t failures = 0;
     for (size_t i = 0; i < missing.size(); ++i)
-      if (!missing[i]->done()) {
+      if (!missing[i]->done() && ++failures <= kNamed) {
         const std::string log = fmt::format("{}/{}-{}_{}.log", options_.log_dir, stage, job, i);
         failed.push_back(fmt::format("{} (log {}: {})", missing[i]->label, log, last_line(log)));
       }
-    if (!failed.empty())
+    if (failures > kNamed) failed.push_back(fmt::format("{} more, logs beside them", failures - kNamed));
+    if (failures > 0)
       throw Error(
           fmt::format("{}: {} of {} shards failed on Slurm: {}; fix and run the pipeline again, the "
                       "finished shards are kept",
-                      stage, failed.size(), missing.size(), fmt::join(failed, "; ")));
+                      stage, failures, missing.size(), fmt::join(failed, "; ")));
   }
 
   int width() const override { return options_.max_jobs > 0 ? std::min(options_.max_jobs, 4) : 4; }

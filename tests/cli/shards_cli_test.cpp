@@ -87,7 +87,10 @@ TEST_F(ShardsCli, ShardOptionsAreCheckedBeforeAnyWork) {
            {cv + " --fold 1 --mode sideways --shards " + at("x"), "--mode"},
            {"train " + dataset() + " --c-candidate 2", "--c-candidate needs --shards"},
            {"train " + dataset() + " --c-candidate 0 --shards " + at("x"), "--c-candidate"},
-           {"train " + dataset(), "--out is required"}}) {
+           {"train " + dataset(), "--out is required"},
+           {"pipeline containers --max-jobs 2 --out " + at("x"),
+            "--max-jobs are options of --executor slurm"},
+           {"pipeline containers --executor pbs --out " + at("x"), "--executor"}}) {
     const RunResult r = run_procspace(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
     EXPECT_NE(r.output.find(message), std::string::npos) << args << "\n" << r.output;
