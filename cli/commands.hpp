@@ -70,6 +70,18 @@ SubsampleRule subsample_rule(const std::string& name);
 // throws CancelledError "sampling cancelled (Ctrl-C); no dataset written".
 SampleResult sample_with_progress(const ProceduralModel& model, const SampleOptions& options);
 
+// The first sampler iteration's pool features as shards (docs/SCALING.md): part k (from 1) of m in
+// DIR/pool-K-of-M.json with the key of the pool and feature options; `sample --shards DIR` reads them.
+std::string pool_shard_path(const std::string& dir, size_t k, size_t m);
+bool pool_shard_done(const ProceduralModel& model, const SampleOptions& options, const std::string& dir,
+                     size_t k, size_t m);
+void run_pool_shard(const ProceduralModel& model, const SampleOptions& options, const std::string& dir,
+                    size_t k,
+                    size_t m);  // unless done; throws IoError
+// The features of every pool shard in `dir` that holds `options`' pool (none: empty).
+KnownFeatures read_pool_shards(const ProceduralModel& model, const SampleOptions& options,
+                               const std::string& dir);
+
 // The .mtl file write_obj writes beside an .obj output, as an output of its own (no path for others).
 inline OutputPath material_output(const std::string& option, const std::string& out) {
   const std::string mtl = obj_material_path(out);

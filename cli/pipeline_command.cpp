@@ -33,6 +33,7 @@ struct PipelineArgs {
   int latent_grid = 10, yardstick = 200;                // eval's latent quality
   std::vector<int> densities{3, 4, 5, 6};
   std::string prior = "design", rule = "probability";  // the sampler's pool and step (3)
+  std::string model_file;                              // --model-file, for the shard commands
   std::string executor = "local", partition;           // where the shards run; Slurm's partition
   int max_jobs = 0;                                    // Slurm array tasks at once (0: no limit)
 };
@@ -91,6 +92,33 @@ void run_pipeline_command(const PipelineArgs& a) {
   eval.grid = a.latent_grid, eval.yardstick = a.yardstick;
   const std::vector<double> figure10_direction{std::sqrt(.25), std::sqrt(.40), std::sqrt(.35)};
 
+  // On Slurm, the features of the sampler's first pool (2 x target draws) are shards of 50 draws, computed
+  // by `procspace sample --pool-shard` tasks; here the sampler extracts them itself, with the same numbers.
+  const auto pool_features_on = [&](const SampleOptions& options) {
+    if (a.executor != "slurm") return KnownFeatures{};
+    constexpr size_t kDrawsPerShard = 50;
+    const std::string pool_dir = (shared / "shards" / "pool").string();
+    std::filesystem::create_directories(pool_dir);
+    const size_t parts = (2 * a.target + kDrawsPerShard - 1) / kDrawsPerShard;
+    std::vector<std::string> head{"sample"};
+    if (a.model_file.empty())
+      head.push_back(a.model);
+    else
+      head.insert(head.end(), {"--model-file", std::filesystem::absolute(a.model_file).string()});
+    head.insert(head.end(), {"--target", std::to_string(a.target), "--seed", std::to_string(a.seed),
+                             "--prior", a.prior, "--threads", "1", "--shards", pool_dir});
+    std::vector<ShardTask> tasks;
+    for (size_t k = 1; k <= parts; ++k) {
+      ShardTask task{fmt::format("pool features {}/{}", k, parts), head, {}, {}};
+      task.command.insert(task.command.end(), {"--pool-shard", fmt::format("{}/{}", k, parts)});
+      task.run = [&, k] { run_pool_shard(m, options, pool_dir, k, parts); };
+      task.done = [&, k] { return pool_shard_done(m, options, pool_dir, k, parts); };
+      tasks.push_back(std::move(task));
+    }
+    executor->run("pool", tasks);
+    return read_pool_shards(m, options, pool_dir);
+  };
+
   std::vector<PipelineStage> stages;
   stages.push_back({"dataset",
                     fmt::format("model={} spec={} target={} max_iter={} seed={} prior={} rule={}", a.model,
@@ -111,6 +139,8 @@ void run_pipeline_command(const PipelineArgs& a) {
                       options.sampler.rule = subsample_rule(a.rule);
                       options.pool.prior = parse_prior(a.prior);
                       options.threads = a.threads;
+                      const KnownFeatures known = pool_features_on(options);
+                      options.known_features = &known;
                       const Dataset d = sample_with_progress(m, options).dataset;
                       save_dataset(d, dataset_dir);
                       return fmt::format("{} rows from a pool of {} in {} iterations{}", d.rows(),
@@ -248,6 +278,7 @@ void add_pipeline_command(CLI::App& app) {
       app, "pipeline", "sample -> train ours and the baseline -> cv -> eval -> pictures, resumable",
       [pipe] { run_pipeline_command(*pipe); });
   add_model_argument(pipeline, pipe->model);
+  pipeline->get_option("--model-file")->each([pipe](const std::string& path) { pipe->model_file = path; });
   pipeline->add_option("--out", pipe->out, "output folder")->required();
   pipeline->add_option("--target", pipe->target, "samples in the dataset")
       ->capture_default_str()

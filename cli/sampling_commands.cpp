@@ -2,14 +2,17 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "procspace/features/feature_extractor.hpp"
 #include "procspace/features/renderer.hpp"
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
+#include "procspace/models/json_read.hpp"
 #include "procspace/models/procedural_model.hpp"
 #include "procspace/sampling/ctree.hpp"
 #include "procspace/sampling/ctree_plot.hpp"
@@ -22,6 +25,46 @@
 
 namespace procspace::cli {
 namespace {
+
+// What a pool shard's features depend on: the model, the pool's draws and the feature options.
+std::string pool_shard_key(const ProceduralModel& model, const SampleOptions& options) {
+  return fmt::format("pool model={} spec={} seed={} prior={} kde_fraction={} kde_landmarks={} features={}",
+                     model.name(), model.spec().hash(), options.sampler.seed, prior_name(options.pool.prior),
+                     options.pool.kde_fraction, options.pool.landmarks_path,
+                     to_json(options.features).dump());
+}
+
+// The draws of pool shard k of m: the first iteration's pool (`initial`, or 2 x target) in m parts.
+std::pair<size_t, size_t> pool_shard_range(const SampleOptions& options, size_t k, size_t m) {
+  const size_t pool = options.sampler.initial > 0 ? options.sampler.initial : 2 * options.sampler.target;
+  return {(k - 1) * pool / m, k * pool / m};
+}
+
+// A pool shard file's rows (0 unless it holds `key` and fits the model) and their features by draw.
+struct PoolShard {
+  size_t rows = 0;
+  KnownFeatures known;
+};
+PoolShard read_pool_shard(const std::string& path, const std::string& key, size_t dimension) {
+  if (!std::filesystem::is_regular_file(path)) return {};
+  try {
+    const nlohmann::json j = parse_json(read_file(path), path);
+    if (j.value("format", "") != "procspace-pool-shard" || j.value("version", 0) != 1 ||
+        j.value("key", "") != key)
+      return {};
+    const auto params = j.at("params").get<std::vector<std::vector<double>>>();
+    const auto features = j.at("features").get<std::vector<FeatureVector>>();
+    if (params.size() != features.size()) return {};
+    PoolShard shard{params.size(), {}};
+    for (size_t i = 0; i < params.size(); ++i) {
+      if (params[i].size() != dimension || features[i].size() != features[0].size()) return {};
+      shard.known.emplace(params[i], features[i]);  // equal draws have equal features
+    }
+    return shard;
+  } catch (const std::exception&) {
+    return {};  // damaged: computed again
+  }
+}
 
 void add_qmc(CLI::App& app) {
   struct Args {
@@ -41,6 +84,51 @@ void add_qmc(CLI::App& app) {
 }
 
 // The pool of a sampling run: prior, and a share of KDE draws from a landmark store.
+}  // namespace
+
+std::string pool_shard_path(const std::string& dir, size_t k, size_t m) {
+  return (std::filesystem::path(dir) / fmt::format("pool-{}-of-{}.json", k, m)).string();
+}
+
+bool pool_shard_done(const ProceduralModel& model, const SampleOptions& options, const std::string& dir,
+                     size_t k, size_t m) {
+  const auto [first, end] = pool_shard_range(options, k, m);
+  return read_pool_shard(pool_shard_path(dir, k, m), pool_shard_key(model, options), model.spec().size())
+             .rows == end - first;
+}
+
+void run_pool_shard(const ProceduralModel& model, const SampleOptions& options, const std::string& dir,
+                    size_t k, size_t m) {
+  if (pool_shard_done(model, options, dir, k, m)) return;
+  const auto [first, end] = pool_shard_range(options, k, m);
+  nlohmann::json params = nlohmann::json::array(), features = nlohmann::json::array();
+  const PoolFeatures computed = pool_features(model, options, first, end - first);
+  for (size_t i = 0; i < computed.params.size(); ++i) {
+    params.push_back(computed.params[i]);
+    features.push_back(computed.features[i]);
+  }
+  const nlohmann::json j{{"format", "procspace-pool-shard"},
+                         {"version", 1},
+                         {"key", pool_shard_key(model, options)},
+                         {"first", first},
+                         {"params", params},
+                         {"features", features}};
+  write_file_atomically(pool_shard_path(dir, k, m), j.dump() + "\n");
+}
+
+KnownFeatures read_pool_shards(const ProceduralModel& model, const SampleOptions& options,
+                               const std::string& dir) {
+  KnownFeatures known;
+  const std::string key = pool_shard_key(model, options);
+  if (std::filesystem::is_directory(dir))
+    for (const auto& entry : std::filesystem::directory_iterator(dir))
+      if (entry.path().filename().string().rfind("pool-", 0) == 0 && entry.path().extension() == ".json")
+        known.merge(read_pool_shard(entry.path().string(), key, model.spec().size()).known);
+  return known;
+}
+
+namespace {
+
 PoolSource pool_source(const ProceduralModel& model, const std::string& prior, const std::string& landmarks,
                        double kde_fraction) {
   PoolSource pool;
@@ -62,12 +150,17 @@ void add_sample(CLI::App& app) {
     double w = 0.5;
     int threads = 2;
     std::string rule = "probability", prior = "design", landmarks;
+    std::string pool_shard, shards;  // --pool-shard K/M into --shards, or the pool's features from --shards
     double probability_power = 0.0, kde_fraction = 0.0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* sub =
       add_command(app, "sample", "C-tree sampling of a model's shape space into a dataset folder", [args] {
         const ProceduralModel& model = procspace::model(args->model);
+        if (args->pool_shard.empty() && args->out.empty())
+          throw Error("--out is required (or --pool-shard with --shards)");
+        if (!args->pool_shard.empty() && args->shards.empty())
+          throw Error("--pool-shard needs --shards, the folder its shard goes into");
         check_outputs({{"--kde-landmarks", args->landmarks}}, {{"--out", args->out, OutputKind::kFolder}});
         SampleOptions options;
         options.sampler.target = args->target;
@@ -80,6 +173,18 @@ void add_sample(CLI::App& app) {
         options.pool = pool_source(model, args->prior, args->landmarks, args->kde_fraction);
         options.threads = args->threads;
         const CancelScope cancel;
+        if (!args->pool_shard.empty()) {
+          const size_t slash = args->pool_shard.find('/');
+          const size_t k = std::stoul(args->pool_shard.substr(0, slash)),
+                       m = std::stoul(args->pool_shard.substr(slash + 1));
+          create_output_folder("--shards", args->shards);
+          run_pool_shard(model, options, args->shards, k, m);
+          fmt::print("pool features {}/{} -> {}\n", k, m, pool_shard_path(args->shards, k, m));
+          return;
+        }
+        const KnownFeatures known =
+            args->shards.empty() ? KnownFeatures{} : read_pool_shards(model, options, args->shards);
+        options.known_features = &known;
         const SampleResult sampled = sample_with_progress(model, options);
         const Dataset& dataset = sampled.dataset;
         save_dataset(dataset, args->out);
@@ -98,7 +203,25 @@ void add_sample(CLI::App& app) {
   sub->add_option("--target", args->target, "samples in the dataset (N)")
       ->required()
       ->check(whole(4, kMaxSamples));
-  sub->add_option("--out", args->out, "dataset folder")->required();
+  sub->add_option("--out", args->out, "dataset folder (required unless --pool-shard)");
+  sub->add_option("--shards", args->shards,
+                  "pool feature shards: those in this folder with the same pool are not computed again");
+  sub->add_option("--pool-shard", args->pool_shard,
+                  "K/M: compute only part K of M of the first iteration's pool features, into --shards")
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            const size_t slash = text.find('/');
+            const auto is_count = [](const std::string& t) {
+              return !t.empty() && t.size() <= 6 && std::all_of(t.begin(), t.end(), ::isdigit) &&
+                     std::stoul(t) > 0;
+            };
+            if (slash == std::string::npos || !is_count(text.substr(0, slash)) ||
+                !is_count(text.substr(slash + 1)) ||
+                std::stoul(text.substr(0, slash)) > std::stoul(text.substr(slash + 1)))
+              return std::string("'" + text + "' is not K/M with 1 <= K <= M");
+            return std::string();
+          },
+          "K/M"));
   sub->add_option("--seed", args->seed, "master seed")->check(seed());
   sub->add_option("--w", args->w, "eq. 2 weight, 0 < w < 1")->check(finite(0.0, 0.999, true));
   sub->add_option("--max-iter", args->max_iter, "iteration cap")->check(whole(1, 1000));

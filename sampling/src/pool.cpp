@@ -36,6 +36,19 @@ DrawFn make_pool_draw(const ProceduralModel& model, const PoolSource& source) {
   };
 }
 
+PoolFeatures pool_features(const ProceduralModel& model, const SampleOptions& options, size_t first,
+                           size_t count) {
+  const DrawFn draw = make_pool_draw(model, options.pool);
+  PoolFeatures out;
+  std::vector<Params> raw;
+  for (size_t k = first; k < first + count; ++k) {
+    out.params.push_back(draw(sample_seed(options.sampler.seed, k)));
+    raw.push_back(model.spec().denormalize(out.params.back()));
+  }
+  out.features = extract_features(model, raw, options.features, options.threads);
+  return out;
+}
+
 SampleResult sample_dataset(const ProceduralModel& model, const SampleOptions& options,
                             const ProgressFn& progress, const BatchProgressFn& batch_progress,
                             const std::atomic<bool>* cancel) {
@@ -44,16 +57,27 @@ SampleResult sample_dataset(const ProceduralModel& model, const SampleOptions& o
   sampler.dimension = model.spec().size();
   sampler.draw = make_pool_draw(model, options.pool);
   const FeatureFn features = [&](const std::vector<std::vector<double>>& unit) {
-    std::vector<FeatureVector> out;
+    std::vector<FeatureVector> out(unit.size());
+    std::vector<size_t> missing;  // the draws whose features are not known
+    for (size_t i = 0; i < unit.size(); ++i) {
+      if (options.known_features) {
+        const auto known = options.known_features->find(unit[i]);
+        if (known != options.known_features->end()) {
+          out[i] = known->second;
+          continue;
+        }
+      }
+      missing.push_back(i);
+    }
     constexpr size_t kChunk = 64;  // cancel is checked between chunks
-    for (size_t start = 0; start < unit.size(); start += kChunk) {
+    for (size_t start = 0; start < missing.size(); start += kChunk) {
       if (cancel && cancel->load()) throw CancelledError("sampling cancelled");
+      const size_t end = std::min(missing.size(), start + kChunk);
       std::vector<Params> raw;
-      for (size_t i = start; i < std::min(unit.size(), start + kChunk); ++i)
-        raw.push_back(model.spec().denormalize(unit[i]));
-      for (auto& f : extract_features(model, raw, options.features, options.threads))
-        out.push_back(std::move(f));
-      if (batch_progress) batch_progress(std::min(unit.size(), start + kChunk), unit.size());
+      for (size_t i = start; i < end; ++i) raw.push_back(model.spec().denormalize(unit[missing[i]]));
+      std::vector<FeatureVector> computed = extract_features(model, raw, options.features, options.threads);
+      for (size_t i = start; i < end; ++i) out[missing[i]] = std::move(computed[i - start]);
+      if (batch_progress) batch_progress(end, missing.size());
     }
     return out;
   };

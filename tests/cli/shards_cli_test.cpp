@@ -78,6 +78,30 @@ TEST_F(ShardsCli, CSearchCandidatesAreKeptByTheSearch) {
     EXPECT_EQ(slurp(dir_ / "b-sharded" / name), slurp(dir_ / "b-plain" / name)) << name;
 }
 
+TEST_F(ShardsCli, PoolFeatureShardsGiveTheSameDataset) {
+  const std::string sample = "sample containers --target 12 --max-iter 2";
+  for (const char* part : {"1/3", "2/3", "3/3"}) {
+    const RunResult r = run_procspace(sample + " --pool-shard " + part + " --shards " + at("pool-shards"));
+    ASSERT_EQ(r.code, 0) << r.output;
+  }
+  EXPECT_TRUE(fs::is_regular_file(dir_ / "pool-shards" / "pool-3-of-3.json"));
+  const RunResult sharded =
+      run_procspace(sample + " --shards " + at("pool-shards") + " --out " + at("ds-sharded"));
+  ASSERT_EQ(sharded.code, 0) << sharded.output;
+  // The first iteration's 24 draws came from the shards: only the second iteration's 6 were extracted.
+  EXPECT_NE(sharded.output.find("features 6/6"), std::string::npos) << sharded.output;
+  EXPECT_EQ(sharded.output.find("features 24/24"), std::string::npos) << sharded.output;
+  const RunResult plain = run_procspace(sample + " --out " + at("ds-plain"));
+  ASSERT_EQ(plain.code, 0) << plain.output;
+  for (const char* name : {"manifest.json", "params.npy", "features.npy"})
+    EXPECT_EQ(slurp(dir_ / "ds-sharded" / name), slurp(dir_ / "ds-plain" / name)) << name;
+  // Shards of another seed are not used.
+  const RunResult other =
+      run_procspace(sample + " --seed 2 --shards " + at("pool-shards") + " --out " + at("ds-2"));
+  ASSERT_EQ(other.code, 0) << other.output;
+  EXPECT_NE(other.output.find("features 24/24"), std::string::npos) << other.output;
+}
+
 TEST_F(ShardsCli, ShardOptionsAreCheckedBeforeAnyWork) {
   const std::string cv = "cv " + dataset() + " --folds 2 --epochs 2";
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
@@ -90,7 +114,10 @@ TEST_F(ShardsCli, ShardOptionsAreCheckedBeforeAnyWork) {
            {"train " + dataset(), "--out is required"},
            {"pipeline containers --max-jobs 2 --out " + at("x"),
             "--max-jobs are options of --executor slurm"},
-           {"pipeline containers --executor pbs --out " + at("x"), "--executor"}}) {
+           {"pipeline containers --executor pbs --out " + at("x"), "--executor"},
+           {"sample containers --target 12 --pool-shard 3/2 --shards " + at("x"), "is not K/M"},
+           {"sample containers --target 12 --pool-shard 1/2", "--pool-shard needs --shards"},
+           {"sample containers --target 12", "--out is required"}}) {
     const RunResult r = run_procspace(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
     EXPECT_NE(r.output.find(message), std::string::npos) << args << "\n" << r.output;

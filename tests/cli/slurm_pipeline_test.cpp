@@ -1,6 +1,7 @@
 // `procspace pipeline --executor slurm` on a real single-node Slurm cluster (scripts/local-slurm, started by
 // the ctest fixture in tests/CMakeLists.txt, which sets SLURM_CONF): a failed array task is reported with its
-// log, the rerun computes only that shard, and every output equals the local executor's.
+// log, the rerun computes only that shard, and every output (the dataset from pool feature shards, the
+// bundle from c candidate shards, cv.json) equals the local executor's.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -56,7 +57,8 @@ TEST_F(SlurmPipeline, FailedShardIsReportedRerunResumesAndOutputsEqualLocal) {
   fs::create_directories(blocked);
   const RunResult failed = run_on_slurm(kTinyPipeline + " --max-jobs 2 --out " + slurm.string());
   EXPECT_EQ(failed.code, 2) << failed.output;
-  EXPECT_NE(failed.output.find("Slurm job array"), std::string::npos) << failed.output;
+  EXPECT_NE(failed.output.find("pool: 1 shard as Slurm job array"), std::string::npos) << failed.output;
+  EXPECT_NE(failed.output.find("c-search: 2 shards as Slurm job array"), std::string::npos) << failed.output;
   EXPECT_NE(failed.output.find("cv: 1 of 8 shards failed on Slurm: cv params fold 2/2 (log " +
                                (slurm / "slurm" / "cv-").string()),
             std::string::npos)

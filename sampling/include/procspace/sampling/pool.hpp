@@ -4,7 +4,9 @@
 #pragma once
 #include <Eigen/Core>
 #include <atomic>
+#include <map>
 #include <string>
+#include <vector>
 
 #include "procspace/features/feature_extractor.hpp"
 #include "procspace/models/procedural_model.hpp"
@@ -27,12 +29,26 @@ struct PoolSource {
 // Deterministic per seed; keeps a reference to the model.
 DrawFn make_pool_draw(const ProceduralModel& model, const PoolSource& source);
 
+// Features of pool draws computed elsewhere (shards of the pool, docs/SCALING.md), by their normalized
+// params.
+using KnownFeatures = std::map<std::vector<double>, FeatureVector>;
+
 struct SampleOptions {
   SamplerOptions sampler;  // dimension and draw are set from the model and `pool`
   PoolSource pool;
   FeatureOptions features;
-  int threads = 2;  // feature extraction workers
+  int threads = 2;                                // feature extraction workers
+  const KnownFeatures* known_features = nullptr;  // a draw found here is not extracted again
 };
+
+// Pool draws first .. first + count - 1 as the sampler draws them (draw k: make_pool_draw of
+// sample_seed(options.sampler.seed, k)) with their features: one shard of the pool's features.
+struct PoolFeatures {
+  std::vector<std::vector<double>> params;  // normalized, in draw order
+  std::vector<FeatureVector> features;
+};
+PoolFeatures pool_features(const ProceduralModel& model, const SampleOptions& options, size_t first,
+                           size_t count);
 // Called with (shapes described, shapes in this batch) while a batch's features are computed.
 using BatchProgressFn = std::function<void(size_t done, size_t total)>;
 
