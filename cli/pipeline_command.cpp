@@ -15,6 +15,7 @@
 #include "procspace/train/pipeline.hpp"
 #include "procspace/train/report.hpp"
 #include "progress.hpp"
+#include "shard_executor.hpp"
 #include "train_commands.hpp"
 
 namespace procspace::cli {
@@ -32,6 +33,9 @@ struct PipelineArgs {
   int latent_grid = 10, yardstick = 200;                // eval's latent quality
   std::vector<int> densities{3, 4, 5, 6};
   std::string prior = "design", rule = "probability";  // the sampler's pool and step (3)
+  std::string model_file;                              // --model-file, for the shard commands
+  std::string executor = "local", partition;           // where the shards run; Slurm's partition
+  int max_jobs = 0;                                    // Slurm array tasks at once (0: no limit)
 };
 
 nlohmann::json read_json_file(const std::string& path) {
@@ -41,6 +45,8 @@ nlohmann::json read_json_file(const std::string& path) {
 void run_pipeline_command(const PipelineArgs& a) {
   const CancelScope cancel;
   const ProceduralModel& m = model(a.model);
+  if (a.executor != "slurm" && (!a.partition.empty() || a.max_jobs > 0))
+    throw Error("--partition and --max-jobs are options of --executor slurm");
   if (a.folds > static_cast<int>(a.target))
     throw Error(fmt::format("--folds {} is above --target {}", a.folds, a.target));
   check_outputs({}, {{"--out", a.out, OutputKind::kFolderInto}});
@@ -51,6 +57,15 @@ void run_pipeline_command(const PipelineArgs& a) {
                     eval_json = (dir / "eval.json").string();
   const std::string hash = m.spec().hash();
   auto png = [&](const std::string& name) { return (dir / name).string(); };
+  // The c search's candidates and cv's folds x modes are shards (train/shards.hpp), in this process or as
+  // Slurm array tasks running `procspace train --c-candidate` and `procspace cv --fold` (docs/SCALING.md).
+  const std::filesystem::path shared = std::filesystem::absolute(dir);
+  std::shared_ptr<ShardExecutor> executor;
+  if (a.executor == "slurm")
+    executor = slurm_executor({a.partition, a.max_jobs, (shared / "slurm").string(),
+                               std::filesystem::read_symlink("/proc/self/exe").string()});
+  else
+    executor = local_executor(a.threads);
 
   // Stage outputs read by later stages, loaded on first use.
   std::unique_ptr<TrainingData> data;
@@ -62,6 +77,13 @@ void run_pipeline_command(const PipelineArgs& a) {
   train.epochs = a.epochs, train.search_epochs = a.search_epochs, train.threads = 1, train.seed = a.seed;
   train.patience = a.patience, train.final_patience = a.final_patience, train.parallel = a.threads;
   train.code_noise = a.code_noise;
+  TrainArgs cv_train = train;
+  cv_train.epochs = a.cv_epochs;
+  const std::string shared_dataset = (shared / "dataset").string();
+  const Shards c_search = make_shards((shared / "shards" / "c-search").string(), "train", shared_dataset,
+                                      train, {"--search-epochs", std::to_string(a.search_epochs)}, executor);
+  const Shards cv = make_shards((shared / "shards" / "cv").string(), "cv", shared_dataset, cv_train,
+                                {"--c-from", (shared / "bundle").string()}, executor);
   // In the stage keys only when set, so the runs from before the option resume as they were.
   const std::string noise_key = a.code_noise > 0.0 ? fmt::format(" code_noise={}", a.code_noise) : "";
   EvalArgs eval;
@@ -69,6 +91,33 @@ void run_pipeline_command(const PipelineArgs& a) {
   eval.plot = png("dn.png"), eval.reach_sheet = png("reach.png"), eval.threads = a.threads;
   eval.grid = a.latent_grid, eval.yardstick = a.yardstick;
   const std::vector<double> figure10_direction{std::sqrt(.25), std::sqrt(.40), std::sqrt(.35)};
+
+  // On Slurm, the features of the sampler's first pool (2 x target draws) are shards of 50 draws, computed
+  // by `procspace sample --pool-shard` tasks; here the sampler extracts them itself, with the same numbers.
+  const auto pool_features_on = [&](const SampleOptions& options) {
+    if (a.executor != "slurm") return KnownFeatures{};
+    constexpr size_t kDrawsPerShard = 50;
+    const std::string pool_dir = (shared / "shards" / "pool").string();
+    std::filesystem::create_directories(pool_dir);
+    const size_t parts = (2 * a.target + kDrawsPerShard - 1) / kDrawsPerShard;
+    std::vector<std::string> head{"sample"};
+    if (a.model_file.empty())
+      head.push_back(a.model);
+    else
+      head.insert(head.end(), {"--model-file", std::filesystem::absolute(a.model_file).string()});
+    head.insert(head.end(), {"--target", std::to_string(a.target), "--seed", std::to_string(a.seed),
+                             "--prior", a.prior, "--threads", "1", "--shards", pool_dir});
+    std::vector<ShardTask> tasks;
+    for (size_t k = 1; k <= parts; ++k) {
+      ShardTask task{fmt::format("pool features {}/{}", k, parts), head, {}, {}};
+      task.command.insert(task.command.end(), {"--pool-shard", fmt::format("{}/{}", k, parts)});
+      task.run = [&, k] { run_pool_shard(m, options, pool_dir, k, parts); };
+      task.done = [&, k] { return pool_shard_done(m, options, pool_dir, k, parts); };
+      tasks.push_back(std::move(task));
+    }
+    executor->run("pool", tasks);
+    return read_pool_shards(m, options, pool_dir);
+  };
 
   std::vector<PipelineStage> stages;
   stages.push_back({"dataset",
@@ -90,6 +139,8 @@ void run_pipeline_command(const PipelineArgs& a) {
                       options.sampler.rule = subsample_rule(a.rule);
                       options.pool.prior = parse_prior(a.prior);
                       options.threads = a.threads;
+                      const KnownFeatures known = pool_features_on(options);
+                      options.known_features = &known;
                       const Dataset d = sample_with_progress(m, options).dataset;
                       save_dataset(d, dataset_dir);
                       return fmt::format("{} rows from a pool of {} in {} iterations{}", d.rows(),
@@ -114,8 +165,9 @@ void run_pipeline_command(const PipelineArgs& a) {
                       read_png(png("loss.png"));
                     },
                     [&] {
+                      std::filesystem::create_directories(c_search.dir);
                       const Bundle b = train_and_write(training_data(), train, bundle_dir, png("loss.png"),
-                                                       png("c-search.png"));
+                                                       png("c-search.png"), &c_search);
                       const ReconstructionErrors e = reconstruction_errors(b, training_data());
                       return fmt::format("c = {:.3g}; training param MSE {:.3f}, feature MSE {:.3f}", b.c,
                                          e.param_mse, e.feature_mse);
@@ -148,11 +200,9 @@ void run_pipeline_command(const PipelineArgs& a) {
              throw FormatError(fmt::format("{}: normalized.{} is not finite", cv_json, mode));
        },
        [&] {
-         TrainOptions o = options_from(train);
-         o.finetune_epochs = a.cv_epochs, o.pretrain_epochs = a.cv_epochs / 2;
-         o.patience = a.patience;
-         o.c = read_bundle(bundle_dir, hash).c;  // the c chosen for our bundle
-         const CrossValidationResult r = cv_and_write(training_data(), o, a.folds, cv_json);
+         const TrainOptions o = cv_options(cv_train, read_bundle(bundle_dir, hash).c);  // our bundle's c
+         std::filesystem::create_directories(cv.dir);
+         const CrossValidationResult r = cv_and_write(training_data(), o, a.folds, cv_json, &cv);
          std::string line;
          for (const auto& [mode, v] : r.normalized) line += fmt::format("{} {:.3f}  ", to_string(mode), v);
          return line;
@@ -228,6 +278,7 @@ void add_pipeline_command(CLI::App& app) {
       app, "pipeline", "sample -> train ours and the baseline -> cv -> eval -> pictures, resumable",
       [pipe] { run_pipeline_command(*pipe); });
   add_model_argument(pipeline, pipe->model);
+  pipeline->get_option("--model-file")->each([pipe](const std::string& path) { pipe->model_file = path; });
   pipeline->add_option("--out", pipe->out, "output folder")->required();
   pipeline->add_option("--target", pipe->target, "samples in the dataset")
       ->capture_default_str()
@@ -279,6 +330,17 @@ void add_pipeline_command(CLI::App& app) {
   pipeline->add_option("--yardstick", pipe->yardstick, "eval's latent quality: uniform shapes in the unit")
       ->capture_default_str()
       ->check(whole(2, 100000));
+  pipeline
+      ->add_option(
+          "--executor", pipe->executor,
+          "where the c search's candidates and cv's folds x modes run: local (this process) or slurm "
+          "(job arrays; --out on a file system the nodes share)")
+      ->check(CLI::IsMember({"local", "slurm"}))
+      ->capture_default_str();
+  pipeline->add_option("--partition", pipe->partition, "Slurm partition (default: the cluster's)");
+  pipeline->add_option("--max-jobs", pipe->max_jobs, "Slurm array tasks running at once (0: no limit)")
+      ->capture_default_str()
+      ->check(whole(0, 100000));
   pipeline->add_option("--grid-count", pipe->grid_count, "shapes per slice axis (twice as many on the line)")
       ->capture_default_str()
       ->check(whole(2, 12));
