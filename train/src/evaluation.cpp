@@ -94,14 +94,15 @@ ReconstructionErrors c_candidate_errors(const TrainingData& data, const TrainOpt
 CSearchResult search_c(const TrainingData& data, const TrainOptions& options, const CSearchOptions& search,
                        const std::function<void(const CSearchStep&)>& on_step,
                        const ProgressCallback& progress) {
-  const auto [train_data, held_data] = c_search_split(data, options, search);
+  // A pair, not a structured binding: clang 14 (scripts/sanitize) cannot capture bindings in the lambda.
+  const std::pair<TrainingData, TrainingData> split = c_search_split(data, options, search);
   const int lookahead = search.lookahead >= 0 ? search.lookahead : (options.parallel_trainings > 1 ? 1 : 0);
   const auto train_batch = [&](const std::vector<double>& cs) {
     if (search.train_batch) return search.train_batch(cs);
     std::vector<ReconstructionErrors> errors(cs.size());
     parallel_for(static_cast<Eigen::Index>(cs.size()), options.parallel_trainings, [&](Eigen::Index i) {
       errors[static_cast<size_t>(i)] =
-          candidate_errors(train_data, held_data, options, search, cs[static_cast<size_t>(i)], progress);
+          candidate_errors(split.first, split.second, options, search, cs[static_cast<size_t>(i)], progress);
     });
     return errors;
   };
