@@ -143,7 +143,13 @@ Params ParamSpec::whole_parts(const Params& raw, const std::vector<Params>& exem
       double lo = p.prior_lo(), hi = p.prior_hi();
       for (const Params& e : exemplars)
         if (e.at(i) != p.absent_value()) lo = std::min(lo, e[i]), hi = std::max(hi, e[i]);
-      if (std::abs(v - p.absent_value()) < std::max({lo - v, v - hi, 0.0})) v = p.absent_value();
+      const double a = p.absent_value();
+      if (p.prior.kind == ParamPrior::Kind::kCount) {  // fewer elements than any design has: none
+        v = std::round(v);
+        if ((a < lo && v < lo) || (a > hi && v > hi)) v = a;
+      } else if (std::abs(v - a) < std::max({lo - v, v - hi, 0.0})) {
+        v = a;
+      }
     }
     if (p.prior.kind == ParamPrior::Kind::kCount) v = std::clamp(std::round(v), p.min, p.max);
   }

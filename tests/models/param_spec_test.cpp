@@ -92,9 +92,12 @@ TEST(ParamSpec, WholePartsRoundsCountsAndDropsFragments) {
   Param twist{"body.twist", -1.5, 1.5, 0.0, "twist"};  // absent at 0, inside its prior's range: kept
   twist.prior.lo = -0.8, twist.prior.hi = 0.8, twist.prior.absent = 0.8;
   const ParamSpec spec({count, lid, twist, {"body.height", 0.1, 2.0, 1.0, "height"}});
-  // Nearer absent than the prior's range: absent; else rounded (a count) or kept (a size).
+  // A size nearer absent than the prior's range: absent, else kept; a count rounded, and absent where it
+  // rounds to fewer elements than the range in use holds (1 panel where designs have 2 to 8).
   EXPECT_EQ(spec.whole_parts({0.58, 0.3, 0.01, 0.77}), (Params{0.0, 0.0, 0.01, 0.77}));
-  EXPECT_EQ(spec.whole_parts({1.2, 0.5, -0.02, 0.77}), (Params{1.0, 0.5, -0.02, 0.77}));
+  EXPECT_EQ(spec.whole_parts({1.2, 0.5, -0.02, 0.77}), (Params{0.0, 0.5, -0.02, 0.77}));
+  EXPECT_EQ(spec.whole_parts({1.49, 0.5, 0.0, 0.77}), (Params{0.0, 0.5, 0.0, 0.77}));
+  EXPECT_EQ(spec.whole_parts({1.5, 0.5, 0.0, 0.77}), (Params{2.0, 0.5, 0.0, 0.77}));
   EXPECT_EQ(spec.whole_parts({5.5, 1.15, 1.4, 0.77}), (Params{6.0, 1.15, 1.4, 0.77}));
   // An exemplar's present value widens the range in use: with a preset's lid of 0.5, 0.3 is a lid, 0.2 not.
   EXPECT_EQ(spec.whole_parts({0.58, 0.3, 0.0, 0.77}, {{0.0, 0.5, 0.0, 1.0}}), (Params{0.0, 0.3, 0.0, 0.77}));

@@ -68,8 +68,8 @@ class ParamSpec {
   Params denormalize(const std::vector<double>& unit) const;
   // The design a decoded latent point shows (issue 12): counts (ParamPrior::kCount) rounded to whole
   // elements, and each optional part made absent where its value is nearer the absent value than any value
-  // in use (the prior's range, widened by the exemplars' present values: a model's presets), so that no
-  // point shows a fragment of a part (a sliver of a lid, a wisp of a bail). Throws as validate() does.
+  // in use (the prior's range, widened by the exemplars' present values: a model's presets) or, for a count,
+  // rounds to fewer elements than any in use: no sliver of a lid, no lone panel. Throws as validate() does.
   Params whole_parts(const Params& raw, const std::vector<Params>& exemplars = {}) const;
   // Defaults overridden by name; throws ParamError for unknown names or bad values.
   Params from_map(const std::map<std::string, double>& values) const;
