@@ -31,6 +31,7 @@ TreeFeatures parse_tree_features(const std::string& s) {
 struct FeatureArgs {
   std::string model, params_csv, out, tree_features = "front", textons;
   int views = 10, size = 128;
+  int front_supersample = FeatureOptions{}.front_supersample, front_points = FeatureOptions{}.front_points;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 };
 
@@ -39,6 +40,8 @@ FeatureOptions options_from(const FeatureArgs& a) {
   o.views = a.views;
   o.size = a.size;
   o.tree_features = parse_tree_features(a.tree_features);
+  o.front_supersample = a.front_supersample;
+  o.front_points = a.front_points;
   o.texton_dictionary = a.textons;
   o.validate();
   return o;
@@ -98,7 +101,8 @@ void run_silhouettes(const SilhouetteArgs& a) {
   for (size_t v = 0; v < views.size(); ++v) images.emplace_back(fmt::format("view_{:02}.png", v), views[v]);
   if (m.frontal()) {
     images.emplace_back("front_silhouette.png", renderer->silhouette(mesh, front_view(), a.size));
-    images.emplace_back("front_render.png", front_render(*renderer, mesh, a.size));
+    images.emplace_back("front_render.png",
+                        front_render(*renderer, mesh, a.size, FeatureOptions{}.front_supersample));
   }
   create_output_folder("--out", a.out);
   for (const auto& [name, image] : images) write_png(image, (std::filesystem::path(a.out) / name).string());
@@ -129,6 +133,14 @@ void add_feature_commands(CLI::App& app) {
   f->add_option("--tree-features", features->tree_features,
                 "trees: 'front' (2D render, paper) or 'light-field'")
       ->capture_default_str();
+  f->add_option("--front-supersample", features->front_supersample,
+                "trees front render: anti-aliasing factor (1 = none, as before 2026-12-17)")
+      ->capture_default_str()
+      ->check(whole(1, 4));
+  f->add_option("--front-points", features->front_points,
+                "trees front silhouette: shape-context contour points (100 before 2026-12-17)")
+      ->capture_default_str()
+      ->check(whole(2, 10000));
   f->add_option("--textons", features->textons,
                 "trees texton dictionary JSON (read, or learned and written)");
 

@@ -31,9 +31,10 @@ void check_mask(const Image& image, int size, const char* what) {
 
 std::string texton_source(const FeatureOptions& o) {
   return fmt::format(
-      "trees spec {}, {} front renders {}px of seeds {}.., {} textons, {} px/image, {} attempts",
-      model("trees").spec().hash(), o.texton_training_shapes, o.size, o.textons.seed, o.textons.textons,
-      o.textons.pixels_per_image, o.textons.attempts);
+      "trees spec {}, {} front renders {}px{} of seeds {}.., {} textons, {} px/image, {} attempts",
+      model("trees").spec().hash(), o.texton_training_shapes, o.size,
+      o.front_supersample == 1 ? "" : fmt::format(" ({}x supersampled)", o.front_supersample), o.textons.seed,
+      o.textons.textons, o.textons.pixels_per_image, o.textons.attempts);
 }
 
 class Extractor : public FeatureExtractor {
@@ -44,7 +45,10 @@ class Extractor : public FeatureExtractor {
         options_(options),
         light_field_(light_field),
         dictionary_(std::move(dictionary)),
-        layout_(feature_layout(model_, options_)) {}
+        layout_(feature_layout(model_, options_)),
+        shape_context_(options_.shape_context) {
+    if (!light_field_) shape_context_.points = options_.front_points;
+  }
 
   const std::string& model() const override { return model_; }
   const std::vector<FeatureBlock>& layout() const override { return layout_; }
@@ -59,7 +63,7 @@ class Extractor : public FeatureExtractor {
       images.silhouettes = light_field_silhouettes(r, mesh, options_.views, options_.size);
     } else {
       images.silhouettes.push_back(r.silhouette(mesh, front_view(), options_.size));
-      images.front = front_render(r, mesh, options_.size);
+      images.front = front_render(r, mesh, options_.size, options_.front_supersample);
     }
     return images;
   }
@@ -73,7 +77,7 @@ class Extractor : public FeatureExtractor {
                               images.silhouettes.size()));
     for (const Image& s : images.silhouettes) {
       check_mask(s, options_.size, "silhouette");
-      const std::vector<float> h = shape_context(s, options_.shape_context);
+      const std::vector<float> h = shape_context(s, shape_context_);
       f.insert(f.end(), h.begin(), h.end());
     }
     if (!light_field_) {
@@ -105,6 +109,7 @@ class Extractor : public FeatureExtractor {
   bool light_field_;
   std::shared_ptr<const TextonDictionary> dictionary_;
   std::vector<FeatureBlock> layout_;
+  ShapeContextOptions shape_context_;  // the views', or the front silhouette's (front_points)
   std::unique_ptr<Renderer> renderer_;
 };
 
@@ -145,7 +150,7 @@ TextonDictionary trees_texton_dictionary(const FeatureOptions& options, Renderer
     const Mesh mesh =
         trees.generate(trees.random(options.textons.seed + static_cast<uint64_t>(i), Prior::kUniform));
     if (mesh.empty()) continue;
-    greys.push_back(front_render(renderer, mesh, options.size));
+    greys.push_back(front_render(renderer, mesh, options.size, options.front_supersample));
     masks.push_back(foreground_mask(greys.back()));
   }
   TextonDictionary d = learn_textons(greys, masks, options.textons, source);

@@ -27,6 +27,9 @@ void FeatureOptions::validate() const {
     throw Error(fmt::format("feature views {} is outside 1..{}", views, kLightFieldViews));
   if (size < 16 || size > kMaxLightFieldSize)
     throw Error(fmt::format("feature render size {} is outside 16..{}", size, kMaxLightFieldSize));
+  if (front_supersample < 1 || front_supersample > 4)
+    throw Error(fmt::format("front render supersampling {} is outside 1..4", front_supersample));
+  if (front_points < 2) throw Error(fmt::format("front shape-context points {} must be >= 2", front_points));
   if (texton_training_shapes < 1)
     throw Error(fmt::format("texton training shapes must be positive, got {}", texton_training_shapes));
   shape_context.validate();
@@ -45,8 +48,9 @@ std::string default_texton_dictionary_path(const FeatureOptions& o) {
   } else {
     dir = fs::temp_directory_path() / "procspace";
   }
-  return (dir / fmt::format("textons-trees-{}-k{}-s{}-n{}-px{}.json", model("trees").spec().hash(),
-                            o.textons.textons, o.textons.seed, o.texton_training_shapes, o.size))
+  return (dir / fmt::format("textons-trees-{}-k{}-s{}-n{}-px{}{}.json", model("trees").spec().hash(),
+                            o.textons.textons, o.textons.seed, o.texton_training_shapes, o.size,
+                            o.front_supersample == 1 ? "" : fmt::format("-ss{}", o.front_supersample)))
       .string();
 }
 
@@ -108,6 +112,8 @@ json to_json(const FeatureOptions& o) {
   return {{"views", o.views},
           {"size", o.size},
           {"tree_features", tree_features_name(o.tree_features)},
+          {"front_supersample", o.front_supersample},
+          {"front_points", o.front_points},
           {"texton_training_shapes", o.texton_training_shapes},
           {"texton_dictionary", o.texton_dictionary},
           {"shape_context",
@@ -155,6 +161,10 @@ FeatureOptions feature_options_from_json(const json& j, const std::string& where
   o.shape_context.inner_radius = json_field<double>(sc, "inner_radius", ws);
   o.shape_context.outer_radius = json_field<double>(sc, "outer_radius", ws);
   o.shape_context.threshold = json_field<int>(sc, "threshold", ws);
+  // Written since 2026-12-17; earlier files were computed without anti-aliasing, with the views' points.
+  o.front_supersample = j.contains("front_supersample") ? json_field<int>(j, "front_supersample", where) : 1;
+  o.front_points =
+      j.contains("front_points") ? json_field<int>(j, "front_points", where) : o.shape_context.points;
   const json t = json_field<json>(j, "textons", where);
   const std::string wt = where + " textons";
   o.textons.textons = json_field<int>(t, "textons", wt);

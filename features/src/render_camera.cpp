@@ -91,14 +91,24 @@ void check_size(int width, int height, const char* what) {
 
 }  // namespace render
 
-Image front_render(Renderer& renderer, const Mesh& mesh, int size) {
-  const Image rgb = renderer.shaded(mesh, front_view(), size, size);
-  Image gray(rgb.width, rgb.height, 1);
-  for (size_t i = 0; i < gray.pixels.size(); ++i) {
-    const float l =
-        0.299f * rgb.pixels[3 * i] + 0.587f * rgb.pixels[3 * i + 1] + 0.114f * rgb.pixels[3 * i + 2];
-    gray.pixels[i] = static_cast<uint8_t>(std::lround(std::min(l, 255.0f)));
-  }
+Image front_render(Renderer& renderer, const Mesh& mesh, int size, int supersample) {
+  const int k = supersample, wide = size * k;
+  if (k < 1 || wide > Renderer::kMaxRenderSize)
+    throw Error(fmt::format("front render {} px supersampled {}x is outside 1..{} px", size, k,
+                            Renderer::kMaxRenderSize));
+  const Image rgb = renderer.shaded(mesh, front_view(), wide, wide);
+  Image gray(size, size, 1);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      float sum = 0.0f;
+      for (int dy = 0; dy < k; ++dy)
+        for (int dx = 0; dx < k; ++dx) {
+          const uint8_t* p = &rgb.pixels[3 * static_cast<size_t>((y * k + dy) * wide + x * k + dx)];
+          sum += 0.299f * p[0] + 0.587f * p[1] + 0.114f * p[2];  // Rec. 601 luminance
+        }
+      gray.pixels[static_cast<size_t>(y * size + x)] =
+          static_cast<uint8_t>(std::lround(std::min(sum / static_cast<float>(k * k), 255.0f)));
+    }
   return gray;
 }
 

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "procspace/features/renderer.hpp"
+#include "procspace/features/shape_context.hpp"
 #include "procspace/models/geometry.hpp"
 
 namespace procspace {
@@ -97,6 +98,27 @@ TEST(FeatureExtractor, IsDeterministicAndSizeInvariant) {
       EXPECT_LT(d, 0.02f * e->layout().size()) << name << " scaled by " << s;
       EXPECT_LT(d, 0.1f * other) << name << " scaled by " << s;
     }
+  }
+}
+
+TEST(FeatureExtractor, TheFrontSilhouetteUsesItsOwnPointsAndTheViewsTheirs) {
+  REQUIRE_RENDERER();
+  FeatureOptions o = test_options();
+  o.shape_context.points = 40;
+  o.front_points = 120;
+  const Mesh m = test_mesh(1.0f, 1.5f, 0.6f);
+  for (const char* name : {"trees", "containers"}) {
+    SCOPED_TRACE(name);
+    auto e = make_feature_extractor(name, o);
+    const FeatureImages images = e->render(m);
+    const std::vector<float> f = e->describe(images);
+    ShapeContextOptions sc = o.shape_context;
+    if (std::string(name) == "trees") sc.points = o.front_points;
+    const std::vector<float> first = shape_context(images.silhouettes[0], sc);
+    EXPECT_EQ(std::vector<float>(f.begin(), f.begin() + static_cast<long>(first.size())), first);
+    ShapeContextOptions other = sc;
+    other.points = sc.points == 40 ? 120 : 40;
+    EXPECT_NE(shape_context(images.silhouettes[0], other), first);
   }
 }
 

@@ -45,6 +45,8 @@ TEST(FeatureOptions, JsonRoundTripsEveryStoredOption) {
   o.shape_context.outer_radius = 1.5;
   o.textons.textons = 20;
   o.textons.seed = 99;
+  o.front_supersample = 3;
+  o.front_points = 150;
   const FeatureSource source{feature_layout("trees", o), o};
   const FeatureSource back = feature_source_from_json(to_json(source), "test");
   EXPECT_TRUE(same_layout(back.layout, source.layout));
@@ -54,7 +56,28 @@ TEST(FeatureOptions, JsonRoundTripsEveryStoredOption) {
   EXPECT_EQ(back.options->tree_features, TreeFeatures::kLightField);
   EXPECT_EQ(back.options->textons.seed, 99u);
   EXPECT_DOUBLE_EQ(back.options->shape_context.outer_radius, 1.5);
+  EXPECT_EQ(back.options->front_supersample, 3);
+  EXPECT_EQ(back.options->front_points, 150);
   EXPECT_FALSE(feature_source_from_json(to_json(FeatureSource{source.layout, {}}), "test").options);
+}
+
+TEST(FeatureOptions, FilesWithoutTheFrontRenderFieldsReadAsTheyWereComputed) {
+  // Datasets and bundles written before the front render was supersampled: 1x, the views' points.
+  nlohmann::json j = to_json(FeatureOptions{});
+  j.erase("front_supersample");
+  j.erase("front_points");
+  j["shape_context"]["points"] = 90;
+  const FeatureOptions old = feature_options_from_json(j, "old");
+  EXPECT_EQ(old.front_supersample, 1);
+  EXPECT_EQ(old.front_points, 90);
+  EXPECT_EQ(FeatureOptions{}.front_supersample, 2);
+  EXPECT_EQ(FeatureOptions{}.front_points, 300);
+  FeatureOptions bad;
+  bad.front_supersample = 5;
+  EXPECT_THROW(bad.validate(), Error);
+  bad = FeatureOptions{};
+  bad.front_points = 1;
+  EXPECT_THROW(bad.validate(), Error);
 }
 
 TEST(FeatureOptions, JsonReadersNameTheBadField) {

@@ -329,5 +329,40 @@ TEST_F(RendererTest, FrontRenderIsGreyWithDistinctParts) {
   EXPECT_GT(std::abs(trunk - crown), 10);  // bark and leaf keep distinct grey levels
 }
 
+TEST_F(RendererTest, FrontRenderSupersamplesByBlockMeans) {
+  Mesh tree =
+      test::box_mesh(Eigen::Vector3f(-0.1f, -1, -0.1f), Eigen::Vector3f(0.1f, 0.2f, 0.1f), Part::kBark);
+  for (int i = 0; i < 5; ++i)  // thin leaves: edges everywhere
+    tree.append(test::box_mesh(Eigen::Vector3f(-0.6f + 0.25f * i, 0.2f, -0.1f),
+                               Eigen::Vector3f(-0.57f + 0.25f * i, 1, 0.1f), Part::kLeaf));
+  const Image fine = front_render(renderer(), tree, 120);
+  for (int k : {2, 3}) {
+    SCOPED_TRACE(k);
+    const Image gray = front_render(renderer(), tree, 120 / k, k);
+    ASSERT_EQ(gray.width, 120 / k);
+    ASSERT_EQ(gray.channels, 1);
+    // Each pixel is its k x k block of the fine render (within the fine render's own rounding), and a
+    // block of background stays the background exactly, so the foreground mask keeps its meaning.
+    int partial = 0;
+    for (int y = 0; y < gray.height; ++y)
+      for (int x = 0; x < gray.width; ++x) {
+        int sum = 0, background = 0;
+        for (int dy = 0; dy < k; ++dy)
+          for (int dx = 0; dx < k; ++dx) {
+            const int v = fine.at(x * k + dx, y * k + dy);
+            sum += v, background += v == kShadedBackground;
+          }
+        ASSERT_NEAR(gray.at(x, y), static_cast<double>(sum) / (k * k), 1.0) << x << "," << y;
+        if (background == k * k) {
+          ASSERT_EQ(gray.at(x, y), kShadedBackground);
+        }
+        partial += background > 0 && background < k * k;
+      }
+    EXPECT_GT(partial, 20);  // the leaves' edges are blended, not all or nothing
+  }
+  EXPECT_THROW(front_render(renderer(), tree, 128, 0), Error);
+  EXPECT_THROW(front_render(renderer(), tree, Renderer::kMaxRenderSize, 2), Error);
+}
+
 }  // namespace
 }  // namespace procspace

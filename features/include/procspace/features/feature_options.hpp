@@ -23,6 +23,12 @@ struct FeatureOptions {
   TextonOptions textons;
   // For a frontal model (ProceduralModel::frontal, Trees): its front render, or the light field.
   TreeFeatures tree_features = TreeFeatures::kFrontRender;
+  // The front render's anti-aliasing (front_render's supersample, 1..4) and its silhouette's shape-context
+  // points (the light field's views keep shape_context.points). 1 and 100 before 2026-12-17: a 0.1% move of
+  // every parameter moved a tree by 0.10 of its distance to random trees, of which 2 x and 300 points remove
+  // 40% (docs/DESIGN_PRIOR.md "Fourth round"); files without these fields read 1 and shape_context.points.
+  int front_supersample = 2;
+  int front_points = 300;
   int texton_training_shapes = 24;  // random trees (seeds textons.seed + i) whose renders train the textons
   // The Trees texton dictionary JSON: read if it exists and was learned with these options and the current
   // Trees spec, else learned and written there. Empty: default_texton_dictionary_path(*this).

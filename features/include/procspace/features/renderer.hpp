@@ -56,7 +56,9 @@ std::unique_ptr<Renderer> make_offscreen_renderer();
 // The "2D render" of a shape (Yumer et al. compute Trees features on 2D renders): shaded() from front_view()
 // at size x size, converted to 1-channel Rec. 601 luminance. Parts keep distinct grey levels (bark darker
 // than leaves), Lambert shading carries the relief that texton filters respond to, and the background is a
-// constant kShadedBackground, so filters see no texture outside the shape.
-Image front_render(Renderer& renderer, const Mesh& mesh, int size);
+// constant kShadedBackground, so filters see no texture outside the shape. With supersample k > 1 it is
+// shaded at k x size (on top of shaded()'s own 2x) and each k x k block averaged: a leaf a few pixels wide
+// moved by part of a pixel changes its pixels by about that part; background blocks stay the background.
+Image front_render(Renderer& renderer, const Mesh& mesh, int size, int supersample = 1);
 
 }  // namespace procspace
