@@ -4,17 +4,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <numeric>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <tuple>
 #include <utility>
 
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
 #include "procspace/models/json_read.hpp"
+#include "textons_reference.hpp"
 
 namespace procspace {
 namespace {
@@ -78,29 +82,131 @@ const std::vector<cv::Mat>& filter_bank() {
   return bank;
 }
 
+// cv::filter2D (OpenCV 4.x built without IPP and HAL filters) correlates a CV_32F image with a kernel of at
+// least this many taps by DFT (its crossCorr), else directly.
+bool filter2d_uses_dft(cv::Size kernel) {
+  static const int taps = cv::checkHardwareSupport(CV_CPU_SSE3) ? 130 : 50;
+  return kernel.area() >= taps;
+}
+
+// crossCorr's tiling of an image for a kernel: block (output tile) and DFT sizes.
+struct DftTiles {
+  cv::Size block, dft;
+};
+
+DftTiles dft_tiles(cv::Size image, cv::Size kernel) {
+  constexpr double kBlockScale = 4.5;
+  constexpr int kMinBlockSize = 256;
+  DftTiles t;
+  t.block.width =
+      std::min(std::max(cvRound(kernel.width * kBlockScale), kMinBlockSize - kernel.width + 1), image.width);
+  t.block.height = std::min(std::max(cvRound(kernel.height * kBlockScale), kMinBlockSize - kernel.height + 1),
+                            image.height);
+  t.dft.width = std::max(cv::getOptimalDFTSize(t.block.width + kernel.width - 1), 2);
+  t.dft.height = cv::getOptimalDFTSize(t.block.height + kernel.height - 1);
+  t.block.width = std::min(t.dft.width - kernel.width + 1, image.width);
+  t.block.height = std::min(t.dft.height - kernel.height + 1, image.height);
+  return t;
+}
+
+// Spectrum (double, CCS packed) of filter f zero-padded to `dft`, as crossCorr computes it; made once.
+cv::Mat kernel_spectrum(int f, cv::Size dft) {
+  static std::mutex mutex;
+  static std::map<std::tuple<int, int, int>, cv::Mat> spectra;
+  std::lock_guard lock(mutex);
+  cv::Mat& spectrum = spectra[{f, dft.width, dft.height}];
+  if (spectrum.empty()) {
+    const cv::Mat& kernel = filter_bank()[f];
+    spectrum = cv::Mat::zeros(dft, CV_64F);
+    kernel.convertTo(spectrum(cv::Rect(0, 0, kernel.cols, kernel.rows)), CV_64F);
+    cv::dft(spectrum, spectrum, 0, kernel.rows);
+  }
+  return spectrum;
+}
+
+// cv::filter2D(input, r, CV_32F, filter_bank()[f], (-1, -1), 0, BORDER_REPLICATE) for every f of `filters`,
+// kernels of one size that filter2D correlates by DFT: its crossCorr step for step (tiles, DFT sizes, double
+// precision, conjugate product, inverse), bit for bit, but with each tile's forward DFT done once for all
+// the filters and the kernels' spectra kept.
+std::vector<cv::Mat> correlate_by_dft(const cv::Mat& input, const std::vector<int>& filters) {
+  const cv::Size ksize = filter_bank()[filters.front()].size();
+  const cv::Point anchor(ksize.width / 2, ksize.height / 2);
+  const DftTiles tiles = dft_tiles(input.size(), ksize);
+  std::vector<cv::Mat> spectra, out;
+  for (int f : filters) {
+    spectra.push_back(kernel_spectrum(f, tiles.dft));
+    out.emplace_back(input.size(), CV_32F);
+  }
+  cv::Mat image(tiles.dft, CV_64F), product(tiles.dft, CV_64F);
+  const int tiles_x = (input.cols + tiles.block.width - 1) / tiles.block.width;
+  const int tiles_y = (input.rows + tiles.block.height - 1) / tiles.block.height;
+  for (int i = 0; i < tiles_x * tiles_y; ++i) {
+    const int x = (i % tiles_x) * tiles.block.width, y = (i / tiles_x) * tiles.block.height;
+    const cv::Size block(std::min(tiles.block.width, input.cols - x),
+                         std::min(tiles.block.height, input.rows - y));
+    const cv::Size padded(block.width + ksize.width - 1, block.height + ksize.height - 1);
+    const int x0 = x - anchor.x, y0 = y - anchor.y;
+    const int x1 = std::max(0, x0), y1 = std::max(0, y0);
+    const int x2 = std::min(input.cols, x0 + padded.width), y2 = std::min(input.rows, y0 + padded.height);
+    image = cv::Scalar::all(0);
+    cv::Mat dst(image, cv::Rect(0, 0, padded.width, padded.height));
+    cv::Mat dst1(image, cv::Rect(x1 - x0, y1 - y0, x2 - x1, y2 - y1));
+    input(cv::Range(y1, y2), cv::Range(x1, x2)).convertTo(dst1, CV_64F);
+    if (x2 - x1 < padded.width || y2 - y1 < padded.height)
+      cv::copyMakeBorder(dst1, dst, y1 - y0, dst.rows - dst1.rows - (y1 - y0), x1 - x0,
+                         dst.cols - dst1.cols - (x1 - x0), cv::BORDER_REPLICATE | cv::BORDER_ISOLATED);
+    cv::dft(image, image, 0, padded.height);
+    for (size_t k = 0; k < filters.size(); ++k) {
+      cv::mulSpectrums(image, spectra[k], product, 0, true);
+      cv::dft(product, product, cv::DFT_INVERSE + cv::DFT_SCALE, block.height);
+      product(cv::Rect(0, 0, block.width, block.height))
+          .convertTo(out[k](cv::Rect(x, y, block.width, block.height)), CV_32F, 1, 0);
+    }
+  }
+  return out;
+}
+
 void check_grey(const Image& image, const char* what) {
   if (image.empty() || image.channels != 1)
     throw Error(fmt::format("textons need a non-empty 1-channel {} image, got {}x{}x{}", what, image.width,
                             image.height, image.channels));
 }
 
-}  // namespace
-
-std::vector<float> filter_responses(const Image& grey) {
+// Responses of every filter, contrast normalized; with `one_by_one`, a cv::filter2D call a filter.
+std::vector<float> compute_responses(const Image& grey, bool one_by_one) {
   check_grey(grey, "grey");
   const cv::Mat view(grey.height, grey.width, CV_8UC1, const_cast<uint8_t*>(grey.pixels.data()));
   cv::Mat input;
   view.convertTo(input, CV_32F, 1.0 / 255.0);
   const size_t pixels = size_t(grey.width) * grey.height;
   std::vector<float> out(pixels * kFilterCount);
-  const std::vector<cv::Mat>& bank = filter_bank();
-  cv::Mat response;
-  for (int f = 0; f < kFilterCount; ++f) {
-    cv::filter2D(input, response, CV_32F, bank[f], cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
+  const auto store = [&](int f, const cv::Mat& response) {
     for (int y = 0; y < grey.height; ++y) {
       const float* row = response.ptr<float>(y);
       for (int x = 0; x < grey.width; ++x) out[(size_t(y) * grey.width + x) * kFilterCount + f] = row[x];
     }
+  };
+  const std::vector<cv::Mat>& bank = filter_bank();
+  std::vector<int> by_dft;
+  cv::Mat response;
+  for (int f = 0; f < kFilterCount; ++f) {
+    if (!one_by_one && filter2d_uses_dft(bank[f].size())) {
+      by_dft.push_back(f);
+      continue;
+    }
+    cv::filter2D(input, response, CV_32F, bank[f], cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
+    store(f, response);
+  }
+  // Filters of one size share the image's tiles and their spectra.
+  std::vector<bool> done(kFilterCount, false);
+  for (size_t a = 0; a < by_dft.size(); ++a) {
+    if (done[by_dft[a]]) continue;
+    std::vector<int> group;
+    for (size_t b = a; b < by_dft.size(); ++b)
+      if (bank[by_dft[b]].size() == bank[by_dft[a]].size())
+        group.push_back(by_dft[b]), done[by_dft[b]] = true;
+    const std::vector<cv::Mat> responses = correlate_by_dft(input, group);
+    for (size_t i = 0; i < group.size(); ++i) store(group[i], responses[i]);
   }
   for (size_t p = 0; p < pixels; ++p) {
     float* r = &out[p * kFilterCount];
@@ -113,6 +219,16 @@ std::vector<float> filter_responses(const Image& grey) {
     }
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<float> filter_responses(const Image& grey) {
+  return compute_responses(grey, false);
+}
+
+std::vector<float> filter_responses_by_filter2d(const Image& grey) {
+  return compute_responses(grey, true);
 }
 
 void TextonDictionary::validate() const {
@@ -192,18 +308,25 @@ std::vector<float> texton_histogram(const Image& grey, const Image& mask, const 
   const int k = dictionary.count();
   std::vector<float> histogram(k, 0.0f);
   const std::vector<float> responses = filter_responses(grey);
+  // Centres filter by filter: each distance is summed over the filters in order, as one texton at a time,
+  // while the loop over textons vectorizes.
+  std::vector<float> centers(dictionary.centers.size()), d(k);
+  for (int t = 0; t < k; ++t)
+    for (int f = 0; f < kFilterCount; ++f)
+      centers[size_t(f) * k + t] = dictionary.centers[size_t(t) * kFilterCount + f];
   size_t inside = 0;
   for (size_t p = 0; p < mask.pixels.size(); ++p) {
     if (mask.pixels[p] < threshold) continue;
     const float* r = &responses[p * kFilterCount];
+    std::fill(d.begin(), d.end(), 0.0f);
+    for (int f = 0; f < kFilterCount; ++f) {
+      const float* c = &centers[size_t(f) * k];
+      for (int t = 0; t < k; ++t) d[t] += (r[f] - c[t]) * (r[f] - c[t]);
+    }
     int best = 0;
     float best_d = std::numeric_limits<float>::infinity();
-    for (int t = 0; t < k; ++t) {
-      const float* c = &dictionary.centers[size_t(t) * kFilterCount];
-      float d = 0.0f;
-      for (int f = 0; f < kFilterCount; ++f) d += (r[f] - c[f]) * (r[f] - c[f]);
-      if (d < best_d) best_d = d, best = t;
-    }
+    for (int t = 0; t < k; ++t)
+      if (d[t] < best_d) best_d = d[t], best = t;
     histogram[best] += 1.0f;
     ++inside;
   }

@@ -3,9 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
+#include <utility>
+#include <vector>
 
+#include "../../features/src/textons_reference.hpp"
 #include "procspace/models/error.hpp"
 
 namespace procspace {
@@ -62,6 +67,27 @@ TEST(Textons, ResponsesHaveOneRowPerPixelAndFlatImagesOnlyExciteTheGaussian) {
   for (float v : filter_responses(stripes(32, 3))) EXPECT_TRUE(std::isfinite(v));
   EXPECT_THROW(filter_responses(Image()), Error);
   EXPECT_THROW(filter_responses(Image(4, 4, 3)), Error);
+}
+
+// The shared-DFT path against one cv::filter2D call a filter, bit for bit: sizes with one DFT tile (128, the
+// features' size), several tiles (256), odd shapes and images smaller than the largest kernel (37 px).
+TEST(Textons, ResponsesEqualFilter2DFilterByFilterBitForBit) {
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> byte(0, 255);
+  std::vector<Image> images = {stripes(128, 5), checker(128, 7), spots(64, 8), Image(32, 24, 1, 128)};
+  for (const auto& [w, h] :
+       std::vector<std::pair<int, int>>{{128, 128}, {256, 256}, {200, 77}, {16, 16}, {45, 300}}) {
+    Image noise(w, h, 1);
+    for (uint8_t& p : noise.pixels) p = static_cast<uint8_t>(byte(rng));
+    images.push_back(noise);
+  }
+  for (const Image& image : images) {
+    const std::vector<float> fast = filter_responses(image), plain = filter_responses_by_filter2d(image);
+    ASSERT_EQ(fast.size(), plain.size());
+    size_t differ = 0;
+    for (size_t i = 0; i < fast.size(); ++i) differ += std::memcmp(&fast[i], &plain[i], sizeof(float)) != 0;
+    EXPECT_EQ(differ, 0u) << image.width << "x" << image.height << ": " << differ << " of " << fast.size();
+  }
 }
 
 TEST(Textons, LearningIsDeterministic) {
