@@ -8,6 +8,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdlib>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -62,9 +64,19 @@ uint8_t linear_to_srgb(float c) {
   return static_cast<uint8_t>(std::lround(255.0f * s));
 }
 
+// llvmpipe reads LP_NUM_THREADS once, when the process's first context makes its screen (default: as many
+// rasterizer threads a context as cores). Unless the user set it: none, each context rasterizes
+// on its calling thread, so that feature workers, one a core, do not hand every view over to rasterizer
+// threads that compete with the other workers (docs/BENCHMARKS.md, "Features, round 2").
+void default_llvmpipe_threads() {
+  static std::once_flag once;
+  std::call_once(once, [] { setenv("LP_NUM_THREADS", "0", /*overwrite=*/0); });
+}
+
 class OsMesaRenderer final : public Renderer {
  public:
   OsMesaRenderer() {
+    default_llvmpipe_threads();
     const int attributes[] = {OSMESA_FORMAT,
                               OSMESA_RGBA,
                               OSMESA_DEPTH_BITS,
