@@ -2,7 +2,8 @@
 // and process CPU (llvmpipe's rasterizer threads included), the fixed cost of a frame (clear, flush, read
 // back: a one-triangle mesh), the whole batch with 1 and 2 threads, and hashes of the silhouettes and
 // features, so that two builds run side by side must print the same hashes. Usage: feature_stages_bench
-// [SHAPES [ROUNDS]] (default 24 shapes, 3 rounds; each figure the best round).
+// [SHAPES [ROUNDS]] (default 24 shapes, 3 rounds; each figure the best round). Trees' texton filter
+// responses are also timed against filter_responses_by_filter2d, the plain path they must equal.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -13,10 +14,12 @@
 #include <string>
 #include <vector>
 
+#include "../features/src/textons_reference.hpp"
 #include "procspace/features/feature_extractor.hpp"
 #include "procspace/features/light_field.hpp"
 #include "procspace/features/renderer.hpp"
 #include "procspace/features/shape_context.hpp"
+#include "procspace/features/textons.hpp"
 
 namespace procspace {
 namespace {
@@ -88,6 +91,15 @@ void bench_model(const std::string& name, int shapes, int rounds) {
   row("describe (FeatureExtractor::describe)", measure(rounds, raw.size(), [&] {
         for (size_t i = 0; i < raw.size(); ++i) features[i] = extractor->describe(images[i]);
       }));
+  if (m.frontal()) {
+    // Same images, same process: the shared-DFT path against a cv::filter2D call a filter.
+    row("  of which texton filter responses", measure(rounds, raw.size(), [&] {
+          for (const FeatureImages& im : images) filter_responses(im.front);
+        }));
+    row("    the same, a filter2D call a filter", measure(rounds, raw.size(), [&] {
+          for (const FeatureImages& im : images) filter_responses_by_filter2d(im.front);
+        }));
+  }
   const ShapeContextOptions sc;
   size_t masks = 0;
   for (const FeatureImages& im : images) masks += im.silhouettes.size();

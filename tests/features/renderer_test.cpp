@@ -3,6 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
 #include <thread>
 
 #include "common/mesh_metrics.hpp"
@@ -83,6 +88,33 @@ View ortho(const Eigen::Vector3f& direction) {
 }
 
 using test::RendererTest;
+
+// Threads of this process that llvmpipe named for its rasterizer ("llvmpipe-<i>").
+int llvmpipe_threads() {
+  int n = 0;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+    std::string name;
+    std::ifstream(task.path() / "comm") >> name;
+    n += name.rfind("llvmpipe", 0) == 0;
+  }
+  return n;
+}
+
+// Unless LP_NUM_THREADS says otherwise, a context rasterizes on its calling thread (osmesa_renderer.cpp).
+TEST(RendererThreads, RasterizeOnTheCallingThreadUnlessLpNumThreadsIsSet) {
+  const char* set = std::getenv("LP_NUM_THREADS");
+  if (set != nullptr && std::string(set) != "0") GTEST_SKIP() << "LP_NUM_THREADS=" << set << " is set here";
+  std::unique_ptr<Renderer> renderer;
+  try {
+    renderer = make_offscreen_renderer();
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no offscreen GL context: " << e.what();
+  }
+  ASSERT_NE(std::getenv("LP_NUM_THREADS"), nullptr);
+  EXPECT_STREQ(std::getenv("LP_NUM_THREADS"), "0");
+  EXPECT_EQ(renderer->silhouette(unit_cube(), front_view(), 32).pixels.size(), 32u * 32u);
+  EXPECT_EQ(llvmpipe_threads(), 0);
+}
 
 TEST_F(RendererTest, InfoNamesBackendAndGlVersion) {
   const std::string info = renderer().info();
