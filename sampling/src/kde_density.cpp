@@ -65,11 +65,11 @@ Kernel make_kernel(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covarianc
   k.mean = mean;
   k.covariance = symmetrized(covariance);
   k.covariance.diagonal().array() += min_variance;
-  const Eigen::LLT<Eigen::MatrixXd> llt(k.covariance);
-  if (llt.info() != Eigen::Success)
+  k.chol = k.covariance;
+  if (!detail::cholesky_in_place(k.chol))
     throw ValidationError(fmt::format(
         "KDE: bandwidth matrix of the kernel at dimension {} is not positive definite", mean.size()));
-  k.chol = llt.matrixL();
+  k.chol.triangularView<Eigen::StrictlyUpper>().setZero();
   k.variances = k.covariance.diagonal();
   k.log_det = 2.0 * k.chol.diagonal().array().log().sum();  // log |Sigma| = 2 sum log L_ss (Appendix B)
   return k;
@@ -138,7 +138,7 @@ void KernelDensity::build_adaptive_kernels() {
     // The distances serve both the k-th neighbour x_d(k) (the k-th smallest non-zero one, or the largest if
     // fewer, as kth_neighbour_distance) and the weights: one O(N d) pass instead of a k-d tree query in
     // high dimension, where the tree visits nearly every point anyway.
-    const Eigen::VectorXd dist_sq = (landmarks_.rowwise() - x.transpose()).rowwise().squaredNorm();
+    const Eigen::VectorXd dist_sq = detail::squared_distances(landmarks_, x);
     std::vector<double> nonzero;
     nonzero.reserve(static_cast<size_t>(n));
     for (Eigen::Index j = 0; j < n; ++j)

@@ -64,15 +64,21 @@ double log_local_weight(const Kernel& s0, const Kernel& ki, Eigen::MatrixXd& buf
     const Eigen::ArrayXd sum = s0.variances.array() + ki.variances.array();
     return -0.5 * (d * kLog2Pi + sum.log().sum() + ((s0.mean - ki.mean).array().square() / sum).sum());
   }
-  buffer = s0.full_covariance();
-  if (ki.diagonal())
+  // Only the lower triangle is factored, so only it is summed (S_i is usually cold in memory).
+  buffer.resize(d, d);
+  if (s0.diagonal()) {
+    buffer.triangularView<Eigen::Lower>() = ki.covariance;
+    buffer.diagonal() += s0.variances;
+  } else if (ki.diagonal()) {
+    buffer.triangularView<Eigen::Lower>() = s0.covariance;
     buffer.diagonal() += ki.variances;
-  else
-    buffer += ki.covariance;
-  Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(buffer);
-  if (llt.info() != Eigen::Success) throw ValidationError("KDE: Sigma0 + Sigma_i is not positive definite");
+  } else {
+    buffer.triangularView<Eigen::Lower>() = s0.covariance + ki.covariance;
+  }
+  if (!detail::cholesky_in_place(buffer))
+    throw ValidationError("KDE: Sigma0 + Sigma_i is not positive definite");
   Eigen::VectorXd y = s0.mean - ki.mean;
-  llt.matrixL().solveInPlace(y);
+  buffer.triangularView<Eigen::Lower>().solveInPlace(y);
   return -0.5 * (d * kLog2Pi + 2.0 * buffer.diagonal().array().log().sum() + y.squaredNorm());
 }
 
@@ -137,8 +143,9 @@ LocalSampler::LocalSampler(const KernelDensity& density, const Kernel& sigma0, c
       const double fiedler = sum_log(mu_decreasing + lambda.array());
       const double a = sigma0_.log_det / dd, b = k.log_det / dd, m = std::max(a, b);
       const double minkowski = dd * (m + std::log(std::exp(a - m) + std::exp(b - m)));
+      const double lambda_max = lambda[0] / (1.0 - detail::kEigenvalueTolerance);  // >= the largest
       const double maha =
-          (y2.row(i) / (mu_top + lambda[0]).transpose()).sum() + rest[i] / (mu_rest + lambda[0]);
+          (y2.row(i) / (mu_top + lambda_max).transpose()).sum() + rest[i] / (mu_rest + lambda_max);
       const double u = -0.5 * (dd * kLog2Pi + std::max(fiedler, minkowski) + maha);
       log_bounds_[i] = u + kBoundSlack * (1.0 + std::abs(u));
     }

@@ -63,7 +63,9 @@ TEST(KdeFastPaths, ShrinkageEqualsTheEntryByEntryFormula) {
     double alpha;
   };
   bool partial = false;
-  for (const Case c : {Case{40, 6, 1.0}, Case{200, 30, 0.5}, Case{12, 20, 2.0}}) {
+  // The last two: d = 100 (whole vector blocks), and weights so narrow that most rows are left out.
+  for (const Case c :
+       {Case{40, 6, 1.0}, Case{200, 30, 0.5}, Case{12, 20, 2.0}, Case{300, 100, 0.7}, Case{240, 41, 0.05}}) {
     const Eigen::MatrixXd x = clustered(c.n, c.d, 3, 0.1, static_cast<uint64_t>(c.n));
     const Eigen::VectorXd centre = x.row(1).transpose();
     const Eigen::VectorXd w = neighbourhood_weights(x, centre, c.alpha, 0.3);
@@ -116,6 +118,35 @@ TEST(KdeFastPaths, LocalBoundsDominateAndWeightsEqualBruteForce) {
       expect_local_weights_match(f, local_s0, diagonal ? "diagonal f, local S0" : "full f, local S0");
       expect_local_weights_match(f, full_s0, diagonal ? "diagonal f, narrow S0" : "full f, narrow S0");
       expect_local_weights_match(f, iso_s0, diagonal ? "diagonal f, isotropic S0" : "full f, isotropic S0");
+    }
+  }
+}
+
+// The same at the sizes where the vector kernels (Cholesky, tridiagonalization, eigenvalue bisection, the
+// Gram products) run whole blocks and a partial one: d = 37 and 100.
+TEST(KdeFastPaths, LocalBoundsDominateAtLargerDimensions) {
+  for (const int d : {37, 100}) {
+    const KernelDensity f(clustered(3 * d, d, 4, 0.06, static_cast<uint64_t>(d)), {});
+    const Eigen::VectorXd x0 = f.landmarks().row(1).transpose();
+    expect_local_weights_match(f, f.local_kernel(x0, 0.5), "local S0");
+    expect_local_weights_match(f, make_diagonal_kernel(x0, Eigen::VectorXd::Constant(d, 2e-3), 0.0),
+                               "isotropic S0");
+  }
+}
+
+// Each kernel's cached factor is the Cholesky factor of its covariance (Eigen's LLT), lower triangular.
+TEST(KdeFastPaths, KernelFactorsEqualEigenCholesky) {
+  for (const int d : {1, 2, 7, 8, 9, 16, 17, 33, 100}) {
+    const Eigen::MatrixXd x = clustered(std::max(3 * d, 12), d, 3, 0.05, static_cast<uint64_t>(d) + 40);
+    const KernelDensity f(x, {});
+    for (size_t i = 0; i < 3; ++i) {
+      const Kernel& k = f.kernel(i);
+      const Eigen::MatrixXd expected = Eigen::LLT<Eigen::MatrixXd>(k.covariance).matrixL();
+      EXPECT_LE((k.chol - expected).cwiseAbs().maxCoeff(), 1e-12 * expected.cwiseAbs().maxCoeff())
+          << "d " << d << ", kernel " << i;
+      EXPECT_TRUE(k.chol.triangularView<Eigen::StrictlyUpper>().toDenseMatrix().isZero(0.0));
+      EXPECT_NEAR(k.log_det, 2.0 * expected.diagonal().array().log().sum(),
+                  1e-10 * std::abs(k.log_det) + 1e-12);
     }
   }
 }
