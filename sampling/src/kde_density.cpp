@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <nanoflann.hpp>
+#include <utility>
 #include <vector>
 
 #include "kde_gaussian.hpp"
@@ -61,9 +62,14 @@ double Kernel::log_pdf(const Eigen::VectorXd& x) const {
 }
 
 Kernel make_kernel(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance, double min_variance) {
+  return detail::make_symmetric_kernel(mean, symmetrized(covariance), min_variance);
+}
+
+Kernel detail::make_symmetric_kernel(const Eigen::VectorXd& mean, Eigen::MatrixXd covariance,
+                                     double min_variance) {
   Kernel k;
   k.mean = mean;
-  k.covariance = symmetrized(covariance);
+  k.covariance = std::move(covariance);
   k.covariance.diagonal().array() += min_variance;
   k.chol = k.covariance;
   if (!detail::cholesky_in_place(k.chol))
@@ -155,9 +161,10 @@ void KernelDensity::build_adaptive_kernels() {
       kernel = make_diagonal_kernel(x, Eigen::VectorXd::Zero(d), options_.min_variance);
       return;
     }
-    const ShrunkCovariance s = shrunk_weighted_covariance(landmarks_, x, w, options_.diagonal);
+    ShrunkCovariance s = shrunk_weighted_covariance(landmarks_, x, w, options_.diagonal);
+    // Sigma* is exactly symmetric (its upper triangle is a copy), so it needs no symmetrizing pass.
     kernel = options_.diagonal ? make_diagonal_kernel(x, s.sigma.diagonal(), options_.min_variance)
-                               : make_kernel(x, s.sigma, options_.min_variance);
+                               : detail::make_symmetric_kernel(x, std::move(s.sigma), options_.min_variance);
     kernel.lambda = s.lambda;
   });
 }

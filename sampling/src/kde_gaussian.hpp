@@ -19,6 +19,8 @@ constexpr double kEigenvalueTolerance = 0x1p-16;
 // ends lo_k <= lambda_k of brackets with lambda_k <= lo_k / (1 - kEigenvalueTolerance) (full kernels with
 // AVX-512: tridiagonalization and bisection, about 2.5x Eigen's solver at d = 100).
 Eigen::VectorXd decreasing_eigenvalues(const Kernel& k);
+// make_kernel for a covariance that is already exactly symmetric (taken over, not copied).
+Kernel make_symmetric_kernel(const Eigen::VectorXd& mean, Eigen::MatrixXd covariance, double min_variance);
 using procspace::parallel_for;  // the small parallel loop (procspace/models/parallel_for.hpp)
 Eigen::MatrixXd symmetrized(const Eigen::MatrixXd& m);
 // In-place Cholesky factor L (lower triangle; the strict upper triangle is left undefined) of the
