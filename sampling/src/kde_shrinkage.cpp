@@ -65,27 +65,28 @@ __attribute__((target("avx2,fma"))) void gram_lower_avx2(const double* a, long n
   }
 }
 
-// The same with AVX-512: 4 x 4 blocks of dot products, 8 rows per instruction (16 accumulators). About
-// 2x the AVX2 kernel at N = 2000, d = 100 (docs/BENCHMARKS.md).
+// The same with AVX-512: 6 x 4 blocks of dot products, 8 rows per instruction (24 accumulators). About
+// 2.4x the AVX2 kernel at N = 2000, d = 100 (docs/BENCHMARKS.md).
 __attribute__((target("avx512f,avx512dq,fma"))) void gram_lower_avx512(const double* a, long n, long d,
                                                                        double* c) {
+  constexpr long kRows = 6;
   const long n8 = n - n % 8;
-  for (long s = 0; s < d; s += 4) {
-    const long sw = std::min(4L, d - s);
+  for (long s = 0; s < d; s += kRows) {
+    const long sw = std::min(kRows, d - s);
     for (long t = 0; t < s + sw; t += 4) {
       const long tw = std::min(4L, d - t);
       // Columns past the edge repeat the last one; their sums are not stored.
-      const double* as[4] = {a + s * n, a + (s + std::min(1L, sw - 1)) * n,
-                             a + (s + std::min(2L, sw - 1)) * n, a + (s + std::min(3L, sw - 1)) * n};
-      const double* at[4] = {a + t * n, a + (t + std::min(1L, tw - 1)) * n,
-                             a + (t + std::min(2L, tw - 1)) * n, a + (t + std::min(3L, tw - 1)) * n};
-      __m512d acc[16];
+      const double* as[kRows];
+      const double* at[4];
+      for (long p = 0; p < kRows; ++p) as[p] = a + (s + std::min(p, sw - 1)) * n;
+      for (long q = 0; q < 4; ++q) at[q] = a + (t + std::min(q, tw - 1)) * n;
+      __m512d acc[4 * kRows];
       for (__m512d& v : acc) v = _mm512_setzero_pd();
       for (long k = 0; k < n8; k += 8) {
         const __m512d t0 = _mm512_loadu_pd(at[0] + k), t1 = _mm512_loadu_pd(at[1] + k),
                       t2 = _mm512_loadu_pd(at[2] + k), t3 = _mm512_loadu_pd(at[3] + k);
-#pragma GCC unroll 4
-        for (int p = 0; p < 4; ++p) {
+#pragma GCC unroll 6
+        for (int p = 0; p < kRows; ++p) {
           const __m512d x = _mm512_loadu_pd(as[p] + k);
           acc[4 * p] = _mm512_fmadd_pd(x, t0, acc[4 * p]);
           acc[4 * p + 1] = _mm512_fmadd_pd(x, t1, acc[4 * p + 1]);
@@ -93,8 +94,8 @@ __attribute__((target("avx512f,avx512dq,fma"))) void gram_lower_avx512(const dou
           acc[4 * p + 3] = _mm512_fmadd_pd(x, t3, acc[4 * p + 3]);
         }
       }
-      alignas(64) double out[16][8];
-      for (int j = 0; j < 16; ++j) _mm512_store_pd(out[j], acc[j]);
+      alignas(64) double out[4 * kRows][8];
+      for (long j = 0; j < 4 * kRows; ++j) _mm512_store_pd(out[j], acc[j]);
       for (long p = 0; p < sw; ++p)
         for (long q = 0; q < tw && t + q <= s + p; ++q) {
           const double* o = out[4 * p + q];
