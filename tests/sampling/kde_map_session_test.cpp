@@ -29,6 +29,7 @@ MapSession make_model() {
 
 TEST(MapSession, LargeLandmarkSetsTakeTheDiagonalPath) {
   EXPECT_FALSE(MapSession::kde_options_for(9).diagonal);
+  EXPECT_FALSE(MapSession::kde_options_for(2000).diagonal);  // the goal's N = 2000 keeps full bandwidths
   EXPECT_FALSE(MapSession::kde_options_for(MapSession::kMaxFullBandwidthLandmarks).diagonal);
   EXPECT_TRUE(MapSession::kde_options_for(MapSession::kMaxFullBandwidthLandmarks + 1).diagonal);
   MapSession m(random_landmarks(MapSession::kMaxFullBandwidthLandmarks + 50, 5, 4));

@@ -22,9 +22,9 @@ class MapSession {
   static constexpr double kMaxZoom = 64.0;
 
   // Above this many landmarks the map's density takes the lambda = 1 diagonal path (2009 Appendix A): the
-  // full bandwidths meet the refresh goal at N = 2000, d = 100, but their build misses 3 s there; at 1000 it
-  // takes about 2 s (docs/BENCHMARKS.md, "Full adaptive KDE").
-  static constexpr Eigen::Index kMaxFullBandwidthLandmarks = 1000;
+  // full bandwidths meet the build (3 s), local sample and refresh goals at N = 2000, d = 100
+  // (docs/BENCHMARKS.md, "Full adaptive KDE").
+  static constexpr Eigen::Index kMaxFullBandwidthLandmarks = 2000;
   // The KDE options the map uses for `landmarks` landmarks: adaptive, diagonal beyond the limit above.
   static KdeOptions kde_options_for(Eigen::Index landmarks);
 
