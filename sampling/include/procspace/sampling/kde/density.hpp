@@ -116,7 +116,7 @@ class KernelDensity {
   Eigen::MatrixXd landmarks_;
   KdeOptions options_;
   std::vector<Kernel> kernels_;
-  std::vector<Eigen::VectorXd> eigenvalues_;  // lower ends of brackets of each Sigma_i's, decreasing (LocalSampler)
+  std::vector<Eigen::VectorXd> eigenvalues_;  // Sigma_i eigenvalue brackets, lower ends
   bool all_diagonal_ = true;
   std::unique_ptr<Index> index_;  // nanoflann k-d tree over landmarks_
 
