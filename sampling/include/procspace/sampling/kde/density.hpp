@@ -116,7 +116,7 @@ class KernelDensity {
   Eigen::MatrixXd landmarks_;
   KdeOptions options_;
   std::vector<Kernel> kernels_;
-  std::vector<Eigen::VectorXd> eigenvalues_;  // Sigma_i eigenvalue brackets, lower ends
+  std::vector<Eigen::VectorXd> eigenvalues_;  // each Sigma_i's eigenvalues from below, decreasing
   bool all_diagonal_ = true;
   std::unique_ptr<Index> index_;  // nanoflann k-d tree over landmarks_
 
