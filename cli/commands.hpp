@@ -8,6 +8,7 @@
 
 #include "procspace/models/output_check.hpp"
 #include "procspace/sampling/pool.hpp"
+#include "progress.hpp"
 
 namespace procspace::cli {
 
@@ -68,7 +69,8 @@ void create_output_folder(const std::string& option, const std::string& path);
 SubsampleRule subsample_rule(const std::string& name);
 // sample_dataset with `procspace sample`'s progress on stderr and Ctrl-C (inside a CancelScope) checked:
 // throws CancelledError "sampling cancelled (Ctrl-C); no dataset written".
-SampleResult sample_with_progress(const ProceduralModel& model, const SampleOptions& options);
+SampleResult sample_with_progress(const ProceduralModel& model, const SampleOptions& options,
+                                  const StageProgress& stage = {});
 
 // The first sampler iteration's pool features as shards (docs/SCALING.md): part k (from 1) of m in
 // DIR/pool-K-of-M.json with the key of the pool and feature options; `sample --shards DIR` reads them.

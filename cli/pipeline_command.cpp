@@ -2,8 +2,10 @@
 // (train/pipeline.hpp) of the commands that do each step.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <memory>
 
 #include "commands.hpp"
@@ -27,7 +29,8 @@ struct PipelineArgs {
   std::string model, out;
   size_t target = 400, max_iter = 12;  // as procspace sample
   uint64_t seed = 1;
-  int threads = 2, epochs = 200, search_epochs = 60, folds = 10, cv_epochs = 60, grid_count = 6, tile = 128;
+  int threads = 2, parallel = 2, epochs = 200, search_epochs = 60, folds = 10, cv_epochs = 60, grid_count = 6,
+      tile = 128;
   int patience = kDefaultPatience, final_patience = 0;  // c search and cv; the bundles' own trainings
   double code_noise = 0.0;                              // every training's fine-tuning
   int latent_grid = 10, yardstick = 200;                // eval's latent quality
@@ -65,7 +68,12 @@ void run_pipeline_command(const PipelineArgs& a) {
     executor = slurm_executor({a.partition, a.max_jobs, (shared / "slurm").string(),
                                std::filesystem::read_symlink("/proc/self/exe").string()});
   else
-    executor = local_executor(a.threads);
+    executor = local_executor(a.parallel);
+
+  // The run's ETA (run_pipeline tells it the plan and each stage's start and end; the stages their share
+  // done).
+  PipelineEta eta;
+  const StageProgress stage_progress{[&eta](double f) { eta.progress(f); }, [&eta] { return eta.text(); }};
 
   // Stage outputs read by later stages, loaded on first use.
   std::unique_ptr<TrainingData> data;
@@ -75,7 +83,7 @@ void run_pipeline_command(const PipelineArgs& a) {
   };
   TrainArgs train;
   train.epochs = a.epochs, train.search_epochs = a.search_epochs, train.threads = 1, train.seed = a.seed;
-  train.patience = a.patience, train.final_patience = a.final_patience, train.parallel = a.threads;
+  train.patience = a.patience, train.final_patience = a.final_patience, train.parallel = a.parallel;
   train.code_noise = a.code_noise;
   TrainArgs cv_train = train;
   cv_train.epochs = a.cv_epochs;
@@ -141,7 +149,7 @@ void run_pipeline_command(const PipelineArgs& a) {
                       options.threads = a.threads;
                       const KnownFeatures known = pool_features_on(options);
                       options.known_features = &known;
-                      const Dataset d = sample_with_progress(m, options).dataset;
+                      const Dataset d = sample_with_progress(m, options, stage_progress).dataset;
                       save_dataset(d, dataset_dir);
                       return fmt::format("{} rows from a pool of {} in {} iterations{}", d.rows(),
                                          d.pool_size, d.iterations(), d.converged ? "" : " (cap)");
@@ -167,7 +175,7 @@ void run_pipeline_command(const PipelineArgs& a) {
                     [&] {
                       std::filesystem::create_directories(c_search.dir);
                       const Bundle b = train_and_write(training_data(), train, bundle_dir, png("loss.png"),
-                                                       png("c-search.png"), &c_search);
+                                                       png("c-search.png"), &c_search, stage_progress);
                       const ReconstructionErrors e = reconstruction_errors(b, training_data());
                       return fmt::format("c = {:.3g}; training param MSE {:.3f}, feature MSE {:.3f}", b.c,
                                          e.param_mse, e.feature_mse);
@@ -183,7 +191,8 @@ void run_pipeline_command(const PipelineArgs& a) {
        [&] {
          TrainArgs base = train;
          base.inputs = "params";
-         const Bundle b = train_and_write(training_data(), base, baseline_dir, png("baseline-loss.png"), "");
+         const Bundle b = train_and_write(training_data(), base, baseline_dir, png("baseline-loss.png"), "",
+                                          nullptr, stage_progress);
          return fmt::format("training param MSE {:.3f}", reconstruction_errors(b, training_data()).param_mse);
        }});
   stages.push_back(
@@ -202,7 +211,8 @@ void run_pipeline_command(const PipelineArgs& a) {
        [&] {
          const TrainOptions o = cv_options(cv_train, read_bundle(bundle_dir, hash).c);  // our bundle's c
          std::filesystem::create_directories(cv.dir);
-         const CrossValidationResult r = cv_and_write(training_data(), o, a.folds, cv_json, &cv);
+         const CrossValidationResult r =
+             cv_and_write(training_data(), o, a.folds, cv_json, &cv, stage_progress);
          std::string line;
          for (const auto& [mode, v] : r.normalized) line += fmt::format("{} {:.3f}  ", to_string(mode), v);
          return line;
@@ -254,12 +264,24 @@ void run_pipeline_command(const PipelineArgs& a) {
                       return std::string("grid-slice.png, grid-line.png");
                     }});
 
+  // The ETA's guess of each stage's time before it runs, in seconds at the defaults on 2 cores
+  // (docs/BENCHMARKS.md, issue 15), scaled by the options that set how much work it does.
+  const double rows = static_cast<double>(a.target) / 1000.0;
+  const std::map<std::string, double> weights{
+      {"dataset", 150.0 * rows},
+      {"bundle", 90.0 * rows * (a.epochs + 3.0 * a.search_epochs) / 380.0},
+      {"baseline", 5.0 * rows * a.epochs / 200.0},
+      {"cv", 150.0 * rows * a.folds / 10.0 * a.cv_epochs / 60.0},
+      {"eval", 60.0 * std::pow(a.latent_grid / 10.0, 3.0)},
+      {"grids", 2.0}};
+  for (PipelineStage& s : stages) s.weight = std::max(1e-3, weights.at(s.name));
+
   const auto start = std::chrono::steady_clock::now();
   const PipelineLog log{[](const std::string& line) {
                           fmt::print("{}\n", line);
                           std::fflush(stdout);  // stage lines show at once when stdout is a file or a pipe
                         },
-                        [](const std::string& line) { fmt::print(stderr, "{}\n", line); }};
+                        [](const std::string& line) { fmt::print(stderr, "{}\n", line); }, &eta};
   const std::vector<StageReport> reports = run_pipeline(stages, (dir / "pipeline.json").string(), log);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   fmt::print("\npipeline {} -> {} ({} wall)\n", a.model, a.out, format_duration(wall));
@@ -293,7 +315,12 @@ void add_pipeline_command(CLI::App& app) {
   pipeline->add_option("--rule", pipe->rule, "sampler step (3): probability (eq. 1 draws) or energy (eq. 4)")
       ->check(CLI::IsMember({"energy", "probability"}))
       ->capture_default_str();
-  pipeline->add_option("--threads", pipe->threads, "feature extraction workers and trainings at once")
+  pipeline->add_option("--threads", pipe->threads, "feature extraction workers")
+      ->capture_default_str()
+      ->check(whole(1, kMaxThreads));
+  pipeline
+      ->add_option("--parallel", pipe->parallel,
+                   "independent trainings at once (c candidates, cv folds and modes), one thread each")
       ->capture_default_str()
       ->check(whole(1, kMaxThreads));
   pipeline->add_option("--epochs", pipe->epochs, "fine-tuning epochs (layer-wise: half)")

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <string>
 
 namespace procspace::cli {
@@ -49,6 +50,20 @@ class Progress {
   bool shown_any_ = false;  // since the last finish
   std::string pending_;     // the last update not shown
   size_t width_ = 0;        // of the line a terminal shows now (0: none open)
+};
+
+// What a long step of `procspace pipeline` tells the run's ETA: its share done, and the note its progress
+// lines end with ("; pipeline ETA hh:mm:ss"). Empty (the commands on their own): no note.
+struct StageProgress {
+  std::function<void(double)> fraction = {};  // of the step done, 0..1
+  std::function<std::string()> note = {};     // e.g. "pipeline ETA 00:03:10", "" while not known
+  void operator()(double f) const {
+    if (fraction) fraction(f);
+  }
+  std::string suffix() const {
+    const std::string text = note ? note() : std::string();
+    return text.empty() ? text : "; " + text;
+  }
 };
 
 }  // namespace procspace::cli

@@ -293,22 +293,30 @@ SubsampleRule subsample_rule(const std::string& name) {
   return name == "energy" ? SubsampleRule::kEnergyThinning : SubsampleRule::kProbability;
 }
 
-SampleResult sample_with_progress(const ProceduralModel& model, const SampleOptions& options) {
-  const ProgressFn progress = [](const SamplerProgress& p) {
+SampleResult sample_with_progress(const ProceduralModel& model, const SampleOptions& options,
+                                  const StageProgress& stage) {
+  const ProgressFn progress = [&](const SamplerProgress& p) {
     const std::string tree = p.quartets > 0
                                  ? fmt::format(", C-tree of {} with {} quartets", p.ctree_size, p.quartets)
                                  : fmt::format(", {} shapes thinned", p.ctree_size);
-    fmt::print(stderr, "iteration {}: pool {}{}, E = {:.6g}, {:.1f} s elapsed, ETA <= {:.0f} s\n",
-               p.iteration, p.pool_size, tree, p.energy, p.elapsed_seconds, p.eta_seconds);
+    fmt::print(stderr, "iteration {}: pool {}{}, E = {:.6g}, {:.1f} s elapsed, ETA <= {:.0f} s{}\n",
+               p.iteration, p.pool_size, tree, p.energy, p.elapsed_seconds, p.eta_seconds, stage.suffix());
     if (!p.message.empty()) fmt::print(stderr, "{}\n", p.message);
   };
   Progress line;
+  // The stage's share done, by features extracted: the first pool is 2 N, each later iteration N / 2 more,
+  // and a design-prior pool usually meets eq. 2 at about 3 N (docs/BENCHMARKS.md).
+  size_t features_before = 0;
+  const double expected = 3.0 * static_cast<double>(options.sampler.target);
   const BatchProgressFn batch = [&](size_t done, size_t total) {
-    const std::string text = fmt::format("  features {}/{}", done, total);
-    if (done == total)
+    stage(std::min(0.95, static_cast<double>(features_before + done) / expected));
+    const std::string text = fmt::format("  features {}/{}{}", done, total, stage.suffix());
+    if (done == total) {
       line.finish(text);
-    else
+      features_before += total;
+    } else {
       line.update(text);
+    }
   };
   try {
     return sample_dataset(model, options, progress, batch, &cancel_flag());

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <mutex>
 
@@ -37,6 +38,37 @@ std::string training_line(const TrainProgress& p) {
                      std::string(static_cast<size_t>(kWidth - filled), '.'), p.epoch, p.epochs, p.loss,
                      format_duration(p.eta_s));
 }
+
+// Where each training stage ended (its last epoch against its cap) over independent trainings, a cv's or a c
+// search's: what early stopping saved, and the evidence for their epoch caps. Thread safe.
+class StageEnds {
+ public:
+  void record(const TrainProgress& p) {
+    if (!p.stopped && p.epoch != p.epochs) return;
+    const std::lock_guard<std::mutex> lock(mutex_);
+    Ends& e = stages_[p.stage_index];
+    e.name = p.stage, e.cap = p.epochs, e.sum += p.epoch, ++e.count;
+    if (p.stopped) ++e.stopped;
+  }
+  // "layer1 27.5/30 (4 of 40 stopped early), ...", or "" when nothing was trained here.
+  std::string summary() const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<std::string> parts;
+    for (const auto& [index, e] : stages_)
+      parts.push_back(fmt::format("{} {:.1f}/{} ({} of {} stopped early)", e.name,
+                                  static_cast<double>(e.sum) / e.count, e.cap, e.stopped, e.count));
+    return fmt::format("{}", fmt::join(parts, ", "));
+  }
+
+ private:
+  struct Ends {
+    std::string name;
+    int cap = 0, count = 0, stopped = 0;
+    long sum = 0;
+  };
+  mutable std::mutex mutex_;
+  std::map<int, Ends> stages_;
+};
 
 std::string sibling(const std::string& bundle_dir, const std::string& suffix) {
   std::string base = bundle_dir;
@@ -204,13 +236,20 @@ double c_value(const std::string& text) {
 }
 
 Bundle train_and_write(const TrainingData& data, const TrainArgs& a, const std::string& out,
-                       const std::string& loss_png, const std::string& c_search_png, const Shards* shards) {
+                       const std::string& loss_png, const std::string& c_search_png, const Shards* shards,
+                       const StageProgress& stage) {
   TrainOptions o = options_from(a);
+  // The stage's share done: the c search's steps (about kSearchSteps) its first search_share, then the
+  // training's epochs.
+  const double search_share = o.inputs == InputMode::kParams || a.c != "auto" ? 0.0 : 0.6;
+  constexpr double kSearchSteps = 6.0;
   std::vector<std::pair<double, double>> steps;
   if (o.inputs == InputMode::kParams) {
     o.c = 0.0;  // no feature outputs: c has no effect
   } else if (a.c == "auto") {
     const TrainOptions search = search_options(a);
+    double search_steps = 0.0;
+    StageEnds search_ends;
     CSearchOptions search_shards;
     if (shards) {
       search_shards.lookahead = shards->executor->width() - 1;
@@ -221,8 +260,10 @@ Bundle train_and_write(const TrainingData& data, const TrainArgs& a, const std::
           task.command.insert(task.command.end(),
                               {"--c-candidate", fmt::format("{}", c), "--shards", shards->dir});
           task.run = [&, c] {
-            run_c_shard(shards->dir, data, search, search_shards, c,
-                        [](const TrainProgress&) { check_cancel("c search"); });
+            run_c_shard(shards->dir, data, search, search_shards, c, [&](const TrainProgress& p) {
+              check_cancel("c search");
+              search_ends.record(p);
+            });
           };
           task.done = [&, c] {
             return read_shard(c_shard_path(shards->dir, c), c_shard_key(data, search, search_shards, c))
@@ -245,14 +286,21 @@ Bundle train_and_write(const TrainingData& data, const TrainArgs& a, const std::
     const CSearchResult r = search_c(
         data, search, search_shards,
         [&](const CSearchStep& s) {
-          fmt::print("  c = {:<8.4g} objective {:.5f} (params {:.5f}, features {:.5f})\n", s.c, s.objective,
-                     s.param_mse, s.feature_mse);
+          ++search_steps;
+          stage(search_share * std::min(1.0, search_steps / kSearchSteps));
+          fmt::print("  c = {:<8.4g} objective {:.5f} (params {:.5f}, features {:.5f}){}\n", s.c, s.objective,
+                     s.param_mse, s.feature_mse, stage.suffix());
           check_cancel("c search");
         },
-        [](const TrainProgress&) { check_cancel("c search"); });
+        [&](const TrainProgress& p) {
+          check_cancel("c search");
+          search_ends.record(p);
+        });
     for (const auto& s : r.steps) steps.emplace_back(s.c, s.objective);
     o.c = r.best_c;
     fmt::print("chosen c = {:.4g}\n", o.c);
+    if (const std::string ends = search_ends.summary(); !ends.empty())
+      fmt::print("c search epochs per stage (mean last epoch / cap): {}\n", ends);
     write_png(plot_c_search(steps), c_search_png);
   } else {
     o.c = c_value(a.c);
@@ -260,10 +308,12 @@ Bundle train_and_write(const TrainingData& data, const TrainArgs& a, const std::
   Progress line;
   Bundle b = train_autoencoder(data, o, [&](const TrainProgress& p) {
     check_cancel("training");
+    if (p.elapsed_s + p.eta_s > 0.0)
+      stage(search_share + (1.0 - search_share) * p.elapsed_s / (p.elapsed_s + p.eta_s));
     if (p.stage_index == p.stage_count && (p.epoch == p.epochs || p.stopped))
-      line.finish(training_line(p));
+      line.finish(training_line(p) + stage.suffix());
     else
-      line.update(training_line(p));
+      line.update(training_line(p) + stage.suffix());
   });
   b.c_search = steps;
   write_bundle(b, out);
@@ -279,14 +329,29 @@ Bundle train_and_write(const TrainingData& data, const TrainArgs& a, const std::
 }
 
 CrossValidationResult cv_and_write(const TrainingData& data, const TrainOptions& options, int folds,
-                                   const std::string& json_path, const Shards* shards) {
+                                   const std::string& json_path, const Shards* shards,
+                                   const StageProgress& stage) {
   const auto start = std::chrono::steady_clock::now();
+  // Each finished training's line: its result, how many are done and the ETA of the rest (by trainings done).
+  const size_t total = kCrossValidationModes.size() * static_cast<size_t>(folds);
+  size_t done = 0, fresh = 0;  // done: also the shards kept from an earlier run; fresh: this run's
   const auto log = [&](const std::string& line) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    fmt::print(stderr, "[{}] {}\n", format_duration(seconds), line);
+    ++done, ++fresh;
+    stage(static_cast<double>(done) / static_cast<double>(total));
+    const std::string left =
+        done < total ? fmt::format(", ETA {}", format_duration(seconds / static_cast<double>(fresh) *
+                                                               static_cast<double>(total - done)))
+                     : "";
+    fmt::print(stderr, "[{}] {} ({}/{}{}{})\n", format_duration(seconds), line, done, total, left,
+               stage.suffix());
     check_cancel("cross-validation");
   };
-  const ProgressCallback progress = [](const TrainProgress&) { check_cancel("cross-validation"); };
+  StageEnds ends;
+  const ProgressCallback progress = [&ends](const TrainProgress& p) {
+    check_cancel("cross-validation");
+    ends.record(p);
+  };
   CrossValidationResult r;
   if (shards) {
     std::vector<ShardTask> tasks;
@@ -306,6 +371,7 @@ CrossValidationResult cv_and_write(const TrainingData& data, const TrainOptions&
         return read_shard(cv_shard_path(shards->dir, folds, s), cv_shard_key(data, options, folds, s))
             .has_value();
       };
+      if (task.done()) ++done;
       tasks.push_back(std::move(task));
     }
     shards->executor->run("cv", tasks);
@@ -313,6 +379,8 @@ CrossValidationResult cv_and_write(const TrainingData& data, const TrainOptions&
   } else {
     r = cross_validate(data, options, folds, log, progress);
   }
+  if (const std::string summary = ends.summary(); !summary.empty())
+    fmt::print("cv epochs per stage (mean last epoch / cap): {}\n", summary);
   write_file_atomically(json_path, r.to_json() + "\n");
   for (const auto& [mode, e] : r.modes)
     fmt::print("{:<9} normalized {:.4f}  (held-out param MSE {:.4f}, feature MSE {:.4f})\n", to_string(mode),

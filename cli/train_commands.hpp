@@ -8,6 +8,7 @@
 
 #include "procspace/train/bundle.hpp"
 #include "procspace/train/evaluation.hpp"
+#include "progress.hpp"
 #include "shard_executor.hpp"
 
 namespace procspace::cli {
@@ -68,12 +69,12 @@ double c_value(const std::string& text);
 // `out`, its loss curve to `loss_png` and the c search plot to `c_search_png`; prints what it did.
 train::Bundle train_and_write(const train::TrainingData& data, const TrainArgs& a, const std::string& out,
                               const std::string& loss_png, const std::string& c_search_png,
-                              const Shards* shards = nullptr);
+                              const Shards* shards = nullptr, const StageProgress& stage = {});
 // Table 1: cross-validation of the four denoising modes (its folds x modes as `shards` where given), written
 // to `json_path` and printed.
 train::CrossValidationResult cv_and_write(const train::TrainingData& data, const train::TrainOptions& options,
                                           int folds, const std::string& json_path,
-                                          const Shards* shards = nullptr);
+                                          const Shards* shards = nullptr, const StageProgress& stage = {});
 // eq. 7 against `base` per density (none without a baseline) and the latent quality of both; prints the
 // tables, writes a.json, a.plot and a.reach_sheet where given, and returns the JSON.
 nlohmann::json eval_and_write(const train::Bundle& ours, const train::Bundle* base, const EvalArgs& a);

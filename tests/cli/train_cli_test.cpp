@@ -28,8 +28,8 @@ using namespace procspace::test;
 // Tiny sizes: 12 shapes, a few epochs, 2 folds, a 2^3 eq. 7 and latent-quality grid, 4 yardstick shapes,
 // 2x2 slices of 32-pixel tiles.
 std::string tiny_pipeline(int epochs = 4, int search_epochs = 2) {
-  return "pipeline containers --target 12 --max-iter 2 --threads 1 --epochs " + std::to_string(epochs) +
-         " --search-epochs " + std::to_string(search_epochs) +
+  return "pipeline containers --target 12 --max-iter 2 --threads 1 --parallel 1 --epochs " +
+         std::to_string(epochs) + " --search-epochs " + std::to_string(search_epochs) +
          " --folds 2 --cv-epochs 2 --densities 2 --latent-grid 2 --yardstick 4 --grid-count 2 --tile 32";
 }
 
@@ -72,6 +72,12 @@ TEST_F(TrainCli, PipelineWritesEveryStageOutputAndASummary) {
   // Its log is a pipe here: whole progress lines, never a line redrawn with '\r'.
   EXPECT_EQ(first_.output.find('\r'), std::string::npos);
   EXPECT_NE(first_.output.find("epoch    4/4"), std::string::npos) << first_.output;
+  // The run's ETA: on the stage lines once a stage is done, and on the lines within a stage.
+  EXPECT_NE(first_.output.find("[2/6] bundle: running (not done yet); pipeline ETA "), std::string::npos)
+      << first_.output;
+  EXPECT_NE(first_.output.find("[4/6] cv done in "), std::string::npos) << first_.output;
+  EXPECT_NE(first_.output.find("fold 1/2: e_total"), std::string::npos) << first_.output;
+  EXPECT_NE(first_.output.find("(1/8, ETA "), std::string::npos) << first_.output;
   const std::string cv = slurp(run_dir() / "cv.json");
   EXPECT_NE(cv.find("\"normalized\""), std::string::npos);
   EXPECT_NE(cv.find("\"params\": 1.0"), std::string::npos);

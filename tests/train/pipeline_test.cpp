@@ -78,7 +78,8 @@ TEST_F(Pipeline, ChangedOptionsRerunTheStageAndWhatReadsIt) {
   EXPECT_TRUE(r[1].ran);
   EXPECT_TRUE(r[2].ran);
   EXPECT_EQ(lines_[1], "[2/3] b: running (its options changed)");
-  EXPECT_EQ(lines_[3], "[3/3] c: running (its options changed)");  // its key holds b's
+  EXPECT_EQ(lines_[3].rfind("[3/3] c: running (its options changed); pipeline ETA ", 0), 0u)
+      << lines_[3];  // its key holds b's
   EXPECT_EQ(runs_["a"], 1);
   EXPECT_EQ(runs_["c"], 2);
 }
@@ -91,7 +92,7 @@ TEST_F(Pipeline, AnInvalidOutputRerunsItsStageAndWhatReadsIt) {
   EXPECT_TRUE(r[1].ran);
   EXPECT_TRUE(r[2].ran);
   EXPECT_EQ(lines_[1], "[2/3] b: running (b output is damaged)");
-  EXPECT_EQ(lines_[3], "[3/3] c: running (stage b ran again)");
+  EXPECT_EQ(lines_[3].rfind("[3/3] c: running (stage b ran again); pipeline ETA ", 0), 0u) << lines_[3];
 }
 
 TEST_F(Pipeline, AFailedStageIsMissingFromTheStateAndRunsNextTime) {
@@ -126,6 +127,55 @@ TEST_F(Pipeline, StageListsAreChecked) {
   s[2].name = "a";
   EXPECT_THROW(run_pipeline(s, state()), Error);
   EXPECT_FALSE(fs::exists(state()));  // refused before anything ran
+}
+
+TEST_F(Pipeline, StageLinesShowTheRunsEtaOnceAStageIsDone) {
+  run();
+  ASSERT_EQ(lines_.size(), 6u);
+  EXPECT_EQ(lines_[0], "[1/3] a: running (not done yet)");  // nothing measured yet
+  EXPECT_EQ(lines_[1].rfind("[1/3] a done in 00:00:00 (a summary 1); pipeline ETA ", 0), 0u) << lines_[1];
+  EXPECT_EQ(lines_[2].rfind("[2/3] b: running (not done yet); pipeline ETA ", 0), 0u) << lines_[2];
+  EXPECT_EQ(lines_[5], "[3/3] c done in 00:00:00 (c summary 1)");  // the last: no ETA
+}
+
+TEST_F(Pipeline, TheEtaCountsOnlyTheStagesThatRun) {
+  run();
+  keys_["c"] = "folds=4";
+  PipelineEta eta;
+  std::vector<std::string> lines;
+  run_pipeline(stages(), state(), {[&](const std::string& l) { lines.push_back(l); }, {}, &eta});
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines[2], "[3/3] c: running (its options changed)");  // a and b kept: no time measured
+  EXPECT_EQ(lines[3], "[3/3] c done in 00:00:00 (c summary 1)");
+}
+
+// A clock the test sets, so the ETA's arithmetic is exact.
+TEST(PipelineEta, RunningStageByItsOwnRateTheRestByTheRunsSecondsPerWeight) {
+  double now = 0.0;
+  PipelineEta eta([&now] { return now; });
+  eta.plan({1.0, 3.0, 2.0});
+  EXPECT_LT(eta.seconds_left(), 0.0);
+  EXPECT_EQ(eta.text(), "");
+  eta.start(0);
+  now = 10.0;
+  EXPECT_LT(eta.seconds_left(), 0.0);  // under way, no share done told yet
+  eta.progress(0.5);                   // 10 s for half of weight 1: 20 s per weight
+  EXPECT_DOUBLE_EQ(eta.seconds_left(), 10.0 + 20.0 * 5.0);
+  now = 16.0;
+  eta.finish();  // weight 1 in 16 s
+  EXPECT_DOUBLE_EQ(eta.seconds_left(), 16.0 * 5.0);
+  EXPECT_EQ(eta.text(), "pipeline ETA 00:01:20");
+  eta.start(1);
+  now = 22.0;  // no share told: the stage's weight at 16 s per weight, less its 6 s so far
+  EXPECT_DOUBLE_EQ(eta.seconds_left(), 16.0 * 3.0 - 6.0 + 16.0 * 2.0);
+  eta.progress(0.25);  // 6 s for a quarter: 18 s left of it; 22 s for weight 1.75 before the last stage
+  EXPECT_DOUBLE_EQ(eta.seconds_left(), 18.0 + 22.0 / 1.75 * 2.0);
+  eta.progress(7.0);  // clamped to done
+  EXPECT_DOUBLE_EQ(eta.seconds_left(), 22.0 / 4.0 * 2.0);
+  eta.finish();
+  eta.start(2);
+  eta.finish();
+  EXPECT_DOUBLE_EQ(eta.seconds_left(), 0.0);
 }
 
 TEST(FormatDuration, RoundsToTheSecond) {
