@@ -290,6 +290,7 @@ Bundle train_and_write(const TrainingData& data, const TrainArgs& a, const std::
           stage(search_share * std::min(1.0, search_steps / kSearchSteps));
           fmt::print("  c = {:<8.4g} objective {:.5f} (params {:.5f}, features {:.5f}){}\n", s.c, s.objective,
                      s.param_mse, s.feature_mse, stage.suffix());
+          std::fflush(stdout);  // each step shows at once when stdout is a file or a pipe
           check_cancel("c search");
         },
         [&](const TrainProgress& p) {

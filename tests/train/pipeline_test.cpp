@@ -146,7 +146,7 @@ TEST_F(Pipeline, TheEtaCountsOnlyTheStagesThatRun) {
   run_pipeline(stages(), state(), {[&](const std::string& l) { lines.push_back(l); }, {}, &eta});
   ASSERT_EQ(lines.size(), 4u);
   EXPECT_EQ(lines[2], "[3/3] c: running (its options changed)");  // a and b kept: no time measured
-  EXPECT_EQ(lines[3], "[3/3] c done in 00:00:00 (c summary 1)");
+  EXPECT_EQ(lines[3], "[3/3] c done in 00:00:00 (c summary 2)");
 }
 
 // A clock the test sets, so the ETA's arithmetic is exact.
