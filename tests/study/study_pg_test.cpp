@@ -184,15 +184,21 @@ TEST_F(PostgresStudy, TwoSeatsKilledMidRunResumeWithNothingLostOrDoubled) {
         options.on_event = [](int64_t written) {
           if (written == 30) raise(SIGKILL);  // no destructor, no rollback, no goodbye to the server
         };
-      return int(simulate_study(*db, small_study(), shipped_bundle(), kSeats, options).participants_added);
+      const SimulationSummary s = simulate_study(*db, small_study(), shipped_bundle(), kSeats, options);
+      return int(s.participants_resumed * 10 + s.participants_added);
     };
   });
   EXPECT_EQ(std::count(first.begin(), first.end(), -SIGKILL), 2);
+  // A killed seat's participant is free again when its connection drops, so a process still running (a slow
+  // run: under ASan) may resume it at once; the rest are left unfinished for the second run.
+  int resumed_early = 0;
+  for (const int r : first)
+    if (r >= 0) resumed_early += r / 10;
   {
     const StudyDb db(uri, DbAccess::kReadOnly);
-    size_t unfinished = 0;
+    int unfinished = 0;
     for (const ParticipantRow& p : db.participants()) unfinished += p.finished_ms < 0;
-    EXPECT_EQ(unfinished, 2u);
+    EXPECT_EQ(unfinished + resumed_early, 2);
   }
   wait_until_no_seat_is_held(uri);
   const std::vector<int> resumed = in_processes(2, [&](size_t) {
@@ -203,7 +209,8 @@ TEST_F(PostgresStudy, TwoSeatsKilledMidRunResumeWithNothingLostOrDoubled) {
       return int(s.participants_resumed * 10 + s.participants_added);
     };
   });
-  EXPECT_EQ(resumed[0] + resumed[1], 20) << "the two killed participants resumed once each, none added";
+  EXPECT_EQ(resumed[0] + resumed[1] + 10 * resumed_early, 20)
+      << "the two killed participants resumed once each, none added";
   const StudyDb reference(reference_, DbAccess::kReadOnly), db(uri, DbAccess::kReadOnly);
   check_rows(db, db.study());
   EXPECT_EQ(event_keys(db), event_keys(reference));
