@@ -479,7 +479,10 @@ MeshView* MainWindow::currentView() const {
 void MainWindow::onMainReady(const RenderResult& r) {
   if (r.generation < shownGeneration_) return;
   shownGeneration_ = r.generation;
-  if (r.generation == mainGeneration_) meshReadyMs_ = double(mainRequested_.nsecsElapsed()) / 1e6;
+  if (r.generation == mainGeneration_) {
+    meshReadyMs_ = double(mainRequested_.nsecsElapsed()) / 1e6;
+    slowMainTimer_.stop();  // it is made: no "Generating..." over it while its frame is on the way
+  }
   MeshView* view = r.id == kSliderId ? sliders_->view() : r.id == kMapId ? map_->view() : view_;
   timingLabel_->setText(QString("decode %1 ms, mesh %2 ms, pack %3 ms")
                             .arg(r.decode_ms, 0, 'f', 1)
