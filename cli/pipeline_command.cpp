@@ -1,5 +1,6 @@
-// pipeline: sample -> train ours and the baseline -> cv -> eval -> pictures, as resumable stages
-// (train/pipeline.hpp) of the commands that do each step.
+// pipeline: sample -> c search -> train ours and the baseline, cv -> eval -> pictures, as resumable stages
+// (train/pipeline.hpp) of the commands that do each step; stages whose inputs are done run at once, on
+// --parallel cores.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <mutex>
 
 #include "commands.hpp"
 #include "procspace/features/image.hpp"
@@ -57,27 +59,36 @@ void run_pipeline_command(const PipelineArgs& a) {
   const std::filesystem::path dir(a.out);
   const std::string dataset_dir = (dir / "dataset").string(), bundle_dir = (dir / "bundle").string(),
                     baseline_dir = (dir / "baseline").string(), cv_json = (dir / "cv.json").string(),
-                    eval_json = (dir / "eval.json").string();
+                    eval_json = (dir / "eval.json").string(),
+                    c_search_json = (dir / "c-search.json").string();
   const std::string hash = m.spec().hash();
   auto png = [&](const std::string& name) { return (dir / name).string(); };
   // The c search's candidates and cv's folds x modes are shards (train/shards.hpp), in this process or as
   // Slurm array tasks running `procspace train --c-candidate` and `procspace cv --fold` (docs/SCALING.md).
   const std::filesystem::path shared = std::filesystem::absolute(dir);
+  // The run's cores: --parallel slots, held by the stages that train or render themselves (one each) and by
+  // each local shard task; stages whose inputs are done run at once on them (train/pipeline.hpp).
+  SlotPool slots(a.parallel);
   std::shared_ptr<ShardExecutor> executor;
   if (a.executor == "slurm")
     executor = slurm_executor({a.partition, a.max_jobs, (shared / "slurm").string(),
                                std::filesystem::read_symlink("/proc/self/exe").string()});
   else
-    executor = local_executor(a.parallel);
+    executor = local_executor(a.parallel, &slots);
 
   // The run's ETA (run_pipeline tells it the plan and each stage's start and end; the stages their share
-  // done).
+  // done). Stages running at once label their training lines.
   PipelineEta eta;
-  const StageProgress stage_progress{[&eta](double f) { eta.progress(f); }, [&eta] { return eta.text(); }};
+  const auto stage_progress = [&eta](const std::string& stage) {
+    return StageProgress{[&eta, stage](double f) { eta.progress(stage, f); }, [&eta] { return eta.text(); },
+                         stage};
+  };
 
-  // Stage outputs read by later stages, loaded on first use.
+  // Stage outputs read by later stages, loaded on first use (by whichever stage comes first).
+  std::mutex data_mutex;
   std::unique_ptr<TrainingData> data;
   auto training_data = [&]() -> const TrainingData& {
+    const std::lock_guard<std::mutex> lock(data_mutex);
     if (!data) data = std::make_unique<TrainingData>(read_training_data(dataset_dir));
     return *data;
   };
@@ -91,12 +102,14 @@ void run_pipeline_command(const PipelineArgs& a) {
   const Shards c_search = make_shards((shared / "shards" / "c-search").string(), "train", shared_dataset,
                                       train, {"--search-epochs", std::to_string(a.search_epochs)}, executor);
   const Shards cv = make_shards((shared / "shards" / "cv").string(), "cv", shared_dataset, cv_train,
-                                {"--c-from", (shared / "bundle").string()}, executor);
+                                {"--c-from", (shared / "c-search.json").string()}, executor);
   // In the stage keys only when set, so the runs from before the option resume as they were.
   const std::string noise_key = a.code_noise > 0.0 ? fmt::format(" code_noise={}", a.code_noise) : "";
   EvalArgs eval;
   eval.bundle = bundle_dir, eval.baseline = baseline_dir, eval.densities = a.densities, eval.json = eval_json;
-  eval.plot = png("dn.png"), eval.reach_sheet = png("reach.png"), eval.threads = a.threads;
+  // eval's feature workers: as many as the slots it holds.
+  const int eval_slots = std::min(a.threads, a.parallel);
+  eval.plot = png("dn.png"), eval.reach_sheet = png("reach.png"), eval.threads = eval_slots;
   eval.grid = a.latent_grid, eval.yardstick = a.yardstick;
   const std::vector<double> figure10_direction{std::sqrt(.25), std::sqrt(.40), std::sqrt(.35)};
 
@@ -149,7 +162,7 @@ void run_pipeline_command(const PipelineArgs& a) {
                       options.threads = a.threads;
                       const KnownFeatures known = pool_features_on(options);
                       options.known_features = &known;
-                      const Dataset d = sample_with_progress(m, options, stage_progress).dataset;
+                      const Dataset d = sample_with_progress(m, options, stage_progress("dataset")).dataset;
                       save_dataset(d, dataset_dir);
                       return fmt::format("{} rows from a pool of {} in {} iterations{}", d.rows(),
                                          d.pool_size, d.iterations(), d.converged ? "" : " (cap)");
@@ -164,22 +177,39 @@ void run_pipeline_command(const PipelineArgs& a) {
                                     b.architecture.feature_dim));
     return b;
   };
-  stages.push_back({"bundle",
-                    fmt::format("epochs={} search_epochs={} seed={} patience={} final_patience={}{}",
-                                a.epochs, a.search_epochs, a.seed, a.patience, a.final_patience, noise_key),
-                    {"dataset"},
-                    [&] {
-                      check_bundle(bundle_dir, InputMode::kParamsAndFeatures);
-                      read_png(png("loss.png"));
-                    },
-                    [&] {
-                      std::filesystem::create_directories(c_search.dir);
-                      const Bundle b = train_and_write(training_data(), train, bundle_dir, png("loss.png"),
-                                                       png("c-search.png"), &c_search, stage_progress);
-                      const ReconstructionErrors e = reconstruction_errors(b, training_data());
-                      return fmt::format("c = {:.3g}; training param MSE {:.3f}, feature MSE {:.3f}", b.c,
-                                         e.param_mse, e.feature_mse);
-                    }});
+  // The c search's chosen c is what the bundle and cv read (cv needs no bundle): they and the baseline train
+  // at once.
+  stages.push_back(
+      {"c-search",
+       fmt::format("search_epochs={} seed={} patience={}{}", a.search_epochs, a.seed, a.patience, noise_key),
+       {"dataset"},
+       [&] {
+         read_c_search(c_search_json);
+         read_png(png("c-search.png"));
+       },
+       [&] {
+         std::filesystem::create_directories(c_search.dir);
+         const CSearchResult r = search_c_and_plot(training_data(), train, png("c-search.png"), &c_search,
+                                                   stage_progress("c-search"));
+         write_c_search(r, c_search_json);
+         return fmt::format("c = {:.3g} ({} steps)", r.best_c, r.steps.size());
+       }});
+  stages.push_back(
+      {"bundle",
+       fmt::format("epochs={} seed={} final_patience={}{}", a.epochs, a.seed, a.final_patience, noise_key),
+       {"dataset", "c-search"},
+       [&] {
+         check_bundle(bundle_dir, InputMode::kParamsAndFeatures);
+         read_png(png("loss.png"));
+       },
+       [&] {
+         const CSearchResult r = read_c_search(c_search_json);
+         const Bundle b = train_with_c_and_write(training_data(), train, r.best_c, c_search_steps(r),
+                                                 bundle_dir, png("loss.png"), stage_progress("bundle"));
+         const ReconstructionErrors e = reconstruction_errors(b, training_data());
+         return fmt::format("c = {:.3g}; training param MSE {:.3f}, feature MSE {:.3f}", b.c, e.param_mse,
+                            e.feature_mse);
+       }});
   stages.push_back(
       {"baseline",
        fmt::format("epochs={} seed={} final_patience={}{}", a.epochs, a.seed, a.final_patience, noise_key),
@@ -191,14 +221,14 @@ void run_pipeline_command(const PipelineArgs& a) {
        [&] {
          TrainArgs base = train;
          base.inputs = "params";
-         const Bundle b = train_and_write(training_data(), base, baseline_dir, png("baseline-loss.png"), "",
-                                          nullptr, stage_progress);
+         const Bundle b = train_with_c_and_write(training_data(), base, 0.0, {}, baseline_dir,
+                                                 png("baseline-loss.png"), stage_progress("baseline"));
          return fmt::format("training param MSE {:.3f}", reconstruction_errors(b, training_data()).param_mse);
        }});
   stages.push_back(
       {"cv",
        fmt::format("folds={} epochs={} patience={}{}", a.folds, a.cv_epochs, a.patience, noise_key),
-       {"dataset", "bundle"},
+       {"dataset", "c-search"},
        [&] {
          const nlohmann::json j = read_json_file(cv_json);
          if (j.at("folds").get<int>() != a.folds)
@@ -209,10 +239,11 @@ void run_pipeline_command(const PipelineArgs& a) {
              throw FormatError(fmt::format("{}: normalized.{} is not finite", cv_json, mode));
        },
        [&] {
-         const TrainOptions o = cv_options(cv_train, read_bundle(bundle_dir, hash).c);  // our bundle's c
+         // The c search's c: exactly our bundle's.
+         const TrainOptions o = cv_options(cv_train, read_c_search(c_search_json).best_c);
          std::filesystem::create_directories(cv.dir);
          const CrossValidationResult r =
-             cv_and_write(training_data(), o, a.folds, cv_json, &cv, stage_progress);
+             cv_and_write(training_data(), o, a.folds, cv_json, &cv, stage_progress("cv"));
          std::string line;
          for (const auto& [mode, v] : r.normalized) line += fmt::format("{} {:.3f}  ", to_string(mode), v);
          return line;
@@ -264,17 +295,22 @@ void run_pipeline_command(const PipelineArgs& a) {
                       return std::string("grid-slice.png, grid-line.png");
                     }});
 
-  // The ETA's guess of each stage's time before it runs, in seconds at the defaults on 2 cores
-  // (docs/BENCHMARKS.md, issue 15), scaled by the options that set how much work it does.
+  // The ETA's guess of each stage's work before it runs, in seconds of both cores at the defaults
+  // (docs/BENCHMARKS.md, issue 15), scaled by the options that set how much work it does; the slots each
+  // holds itself (0: its shard tasks take theirs).
   const double rows = static_cast<double>(a.target) / 1000.0;
-  const std::map<std::string, double> weights{
-      {"dataset", 150.0 * rows},
-      {"bundle", 90.0 * rows * (a.epochs + 3.0 * a.search_epochs) / 380.0},
-      {"baseline", 5.0 * rows * a.epochs / 200.0},
-      {"cv", 150.0 * rows * a.folds / 10.0 * a.cv_epochs / 60.0},
-      {"eval", 60.0 * std::pow(a.latent_grid / 10.0, 3.0)},
-      {"grids", 2.0}};
-  for (PipelineStage& s : stages) s.weight = std::max(1e-3, weights.at(s.name));
+  const std::map<std::string, std::pair<double, int>> weights{
+      {"dataset", {70.0 * rows, std::min(a.threads, a.parallel)}},
+      {"c-search", {20.0 * rows * a.search_epochs / 60.0, 0}},
+      {"bundle", {15.0 * rows * a.epochs / 200.0, 1}},
+      {"baseline", {3.0 * rows * a.epochs / 200.0, 1}},
+      {"cv", {150.0 * rows * a.folds / 10.0 * a.cv_epochs / 60.0, 0}},
+      {"eval", {37.0 * std::pow(a.latent_grid / 10.0, 3.0), eval_slots}},
+      {"grids", {1.0, 1}}};
+  for (PipelineStage& s : stages) {
+    s.weight = std::max(1e-3, weights.at(s.name).first);
+    s.slots = weights.at(s.name).second;
+  }
 
   const auto start = std::chrono::steady_clock::now();
   const PipelineLog log{[](const std::string& line) {
@@ -282,7 +318,13 @@ void run_pipeline_command(const PipelineArgs& a) {
                           std::fflush(stdout);  // stage lines show at once when stdout is a file or a pipe
                         },
                         [](const std::string& line) { fmt::print(stderr, "{}\n", line); }, &eta};
-  const std::vector<StageReport> reports = run_pipeline(stages, (dir / "pipeline.json").string(), log);
+  // Lines from stages running at once: whole lines, never one redrawn in place.
+  set_whole_progress_lines(true);
+  struct WholeLinesOff {
+    ~WholeLinesOff() { set_whole_progress_lines(false); }
+  } whole_lines_off;
+  const std::vector<StageReport> reports =
+      run_pipeline(stages, (dir / "pipeline.json").string(), log, &slots);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   fmt::print("\npipeline {} -> {} ({} wall)\n", a.model, a.out, format_duration(wall));
   fmt::print("{:<9} {:<5} {:>9}  {}\n", "stage", "", "time", "result");
@@ -297,7 +339,7 @@ void run_pipeline_command(const PipelineArgs& a) {
 void add_pipeline_command(CLI::App& app) {
   auto pipe = std::make_shared<PipelineArgs>();
   CLI::App* pipeline = add_command(
-      app, "pipeline", "sample -> train ours and the baseline -> cv -> eval -> pictures, resumable",
+      app, "pipeline", "sample -> c search -> train ours and the baseline, cv -> eval -> pictures, resumable",
       [pipe] { run_pipeline_command(*pipe); });
   add_model_argument(pipeline, pipe->model);
   pipeline->get_option("--model-file")->each([pipe](const std::string& path) { pipe->model_file = path; });
@@ -319,8 +361,10 @@ void add_pipeline_command(CLI::App& app) {
       ->capture_default_str()
       ->check(whole(1, kMaxThreads));
   pipeline
-      ->add_option("--parallel", pipe->parallel,
-                   "independent trainings at once (c candidates, cv folds and modes), one thread each")
+      ->add_option(
+          "--parallel", pipe->parallel,
+          "cores the stages share: trainings at once (c candidates, cv folds and modes, the bundle and "
+          "the baseline), one thread each")
       ->capture_default_str()
       ->check(whole(1, kMaxThreads));
   pipeline->add_option("--epochs", pipe->epochs, "fine-tuning epochs (layer-wise: half)")

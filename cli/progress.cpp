@@ -11,6 +11,7 @@ namespace procspace::cli {
 namespace {
 
 std::atomic<bool> g_cancel{false};
+std::atomic<bool> g_whole_lines{false};
 
 extern "C" void on_sigint(int) {
   g_cancel.store(true);
@@ -38,8 +39,13 @@ void check_cancel(const std::string& what) {
     throw CancelledError(fmt::format("{} cancelled (Ctrl-C); its output was not written", what));
 }
 
+void set_whole_progress_lines(bool whole) {
+  g_whole_lines.store(whole);
+}
+
 Progress::Progress(std::FILE* out)
-    : Progress(out, isatty(fileno(out)) != 0, isatty(fileno(out)) != 0 ? kTerminalInterval : kLogInterval) {}
+    : Progress(out, !g_whole_lines.load() && isatty(fileno(out)) != 0,
+               !g_whole_lines.load() && isatty(fileno(out)) != 0 ? kTerminalInterval : kLogInterval) {}
 
 Progress::Progress(std::FILE* out, bool terminal, double interval_s)
     : out_(out), terminal_(terminal), interval_(interval_s) {}

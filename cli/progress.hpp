@@ -27,7 +27,8 @@ const std::atomic<bool>& cancel_flag();
 void check_cancel(const std::string& what);
 
 // One progress line. On a terminal an update redraws the line in place (at most every 0.1 s); elsewhere (a
-// file, a pipe) updates are whole lines, at most one per `interval_s`. finish() always shows its text and
+// file, a pipe), and on a terminal while whole_progress_lines is set, updates are whole lines, at most one
+// per `interval_s`. finish() always shows its text and
 // ends the line; the next update starts a new one. Not thread safe: callers serialize updates.
 class Progress {
  public:
@@ -52,11 +53,17 @@ class Progress {
   size_t width_ = 0;        // of the line a terminal shows now (0: none open)
 };
 
+// While set, Progress(out) writes whole lines on a terminal too: for the pipeline, whose stages run at once
+// and print from several threads (a line redrawn in place would take the others' lines into it).
+void set_whole_progress_lines(bool whole);
+
 // What a long step of `procspace pipeline` tells the run's ETA: its share done, and the note its progress
 // lines end with ("; pipeline ETA hh:mm:ss"). Empty (the commands on their own): no note.
 struct StageProgress {
   std::function<void(double)> fraction = {};  // of the step done, 0..1
   std::function<std::string()> note = {};     // e.g. "pipeline ETA 00:03:10", "" while not known
+  std::string label = {};  // what its progress lines start with, where stages run at once ("bundle")
+  std::string prefix() const { return label.empty() ? label : label + ": "; }
   void operator()(double f) const {
     if (fraction) fraction(f);
   }

@@ -19,6 +19,7 @@
 #include "procspace/models/error.hpp"
 #include "procspace/models/parallel_for.hpp"
 #include "procspace/sampling/sampler.hpp"
+#include "procspace/train/pipeline.hpp"
 #include "progress.hpp"
 
 extern char** environ;
@@ -28,18 +29,21 @@ namespace {
 
 class LocalExecutor : public ShardExecutor {
  public:
-  explicit LocalExecutor(int parallel) : parallel_(parallel) {}
+  LocalExecutor(int parallel, train::SlotPool* slots) : parallel_(parallel), slots_(slots) {}
   void run(const std::string&, const std::vector<ShardTask>& tasks) override {
     std::vector<const ShardTask*> missing;
     for (const ShardTask& task : tasks)
       if (!task.done()) missing.push_back(&task);
-    parallel_for(static_cast<Eigen::Index>(missing.size()), parallel_,
-                 [&](Eigen::Index i) { missing[static_cast<size_t>(i)]->run(); });
+    parallel_for(static_cast<Eigen::Index>(missing.size()), parallel_, [&](Eigen::Index i) {
+      const train::SlotLease lease(slots_, 1);
+      missing[static_cast<size_t>(i)]->run();
+    });
   }
   int width() const override { return parallel_; }
 
  private:
   int parallel_;
+  train::SlotPool* slots_;
 };
 
 struct CommandResult {
@@ -206,8 +210,8 @@ class SlurmExecutor : public ShardExecutor {
 
 }  // namespace
 
-std::unique_ptr<ShardExecutor> local_executor(int parallel) {
-  return std::make_unique<LocalExecutor>(parallel);
+std::unique_ptr<ShardExecutor> local_executor(int parallel, train::SlotPool* slots) {
+  return std::make_unique<LocalExecutor>(parallel, slots);
 }
 
 std::unique_ptr<ShardExecutor> slurm_executor(const SlurmOptions& options) {

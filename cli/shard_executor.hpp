@@ -7,6 +7,10 @@
 #include <string>
 #include <vector>
 
+namespace procspace::train {
+class SlotPool;
+}
+
 namespace procspace::cli {
 
 struct ShardTask {
@@ -26,8 +30,9 @@ class ShardExecutor {
   virtual int width() const = 0;
 };
 
-// Runs the tasks in this process, `parallel` at a time.
-std::unique_ptr<ShardExecutor> local_executor(int parallel);
+// Runs the tasks in this process, `parallel` at a time, each holding one slot of `slots` where given (the
+// pipeline's budget, shared with the stages running beside; it must outlive the executor).
+std::unique_ptr<ShardExecutor> local_executor(int parallel, train::SlotPool* slots = nullptr);
 
 struct SlurmOptions {
   std::string partition;  // sbatch --partition (empty: the cluster's default)

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -15,6 +16,7 @@
 #include "procspace/features/image.hpp"
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
+#include "procspace/models/json_read.hpp"
 #include "procspace/models/mesh_io.hpp"
 #include "procspace/models/params_io.hpp"
 #include "procspace/train/latent_quality.hpp"
@@ -142,9 +144,16 @@ void run_encode(const std::string& bundle_dir, const std::string& params_path) {
   fmt::print("{}\n", fmt::join(values, ","));
 }
 
+// The c of --c-from: a bundle folder's, or a c search JSON file's (exactly as chosen: the bundle records it
+// so).
+double c_from(const std::string& path) {
+  if (std::filesystem::is_regular_file(path)) return read_c_search(path).best_c;
+  return read_bundle(path).c;
+}
+
 void run_cv(const TrainArgs& a, int folds, const std::string& json_path, const ShardArgs& shard) {
   const CancelScope cancel;
-  const double c = !shard.c_from.empty() ? read_bundle(shard.c_from).c : a.c == "auto" ? 3.1 : c_value(a.c);
+  const double c = !shard.c_from.empty() ? c_from(shard.c_from) : a.c == "auto" ? 3.1 : c_value(a.c);
   const TrainOptions o = cv_options(a, c);
   o.validate();
   if (shard.fold > 0) {
@@ -235,88 +244,115 @@ double c_value(const std::string& text) {
   return std::strtof(text.c_str(), nullptr);
 }
 
-Bundle train_and_write(const TrainingData& data, const TrainArgs& a, const std::string& out,
-                       const std::string& loss_png, const std::string& c_search_png, const Shards* shards,
-                       const StageProgress& stage) {
-  TrainOptions o = options_from(a);
-  // The stage's share done: the c search's steps (about kSearchSteps) its first search_share, then the
-  // training's epochs.
-  const double search_share = o.inputs == InputMode::kParams || a.c != "auto" ? 0.0 : 0.6;
+CSearchResult search_c_and_plot(const TrainingData& data, const TrainArgs& a, const std::string& c_search_png,
+                                const Shards* shards, const StageProgress& stage) {
+  // The share done: the c search's steps, about kSearchSteps of them.
   constexpr double kSearchSteps = 6.0;
-  std::vector<std::pair<double, double>> steps;
-  if (o.inputs == InputMode::kParams) {
-    o.c = 0.0;  // no feature outputs: c has no effect
-  } else if (a.c == "auto") {
-    const TrainOptions search = search_options(a);
-    double search_steps = 0.0;
-    StageEnds search_ends;
-    CSearchOptions search_shards;
-    if (shards) {
-      search_shards.lookahead = shards->executor->width() - 1;
-      search_shards.train_batch = [&](const std::vector<double>& cs) {
-        std::vector<ShardTask> tasks;
-        for (double c : cs) {
-          ShardTask task{fmt::format("c candidate {}", c), shards->command, {}, {}};
-          task.command.insert(task.command.end(),
-                              {"--c-candidate", fmt::format("{}", c), "--shards", shards->dir});
-          task.run = [&, c] {
-            run_c_shard(shards->dir, data, search, search_shards, c, [&](const TrainProgress& p) {
-              check_cancel("c search");
-              search_ends.record(p);
-            });
-          };
-          task.done = [&, c] {
-            return read_shard(c_shard_path(shards->dir, c), c_shard_key(data, search, search_shards, c))
-                .has_value();
-          };
-          tasks.push_back(std::move(task));
-        }
-        shards->executor->run("c-search", tasks);
-        std::vector<ReconstructionErrors> errors;
-        for (double c : cs)
-          errors.push_back(
-              *read_shard(c_shard_path(shards->dir, c), c_shard_key(data, search, search_shards, c)));
-        return errors;
-      };
-    }
-    fmt::print(
-        "c search ({} fine-tuning epochs per candidate), objective = param MSE + feature MSE on 20% held "
-        "out\n",
-        a.search_epochs);
-    const CSearchResult r = search_c(
-        data, search, search_shards,
-        [&](const CSearchStep& s) {
-          ++search_steps;
-          stage(search_share * std::min(1.0, search_steps / kSearchSteps));
-          fmt::print("  c = {:<8.4g} objective {:.5f} (params {:.5f}, features {:.5f}){}\n", s.c, s.objective,
-                     s.param_mse, s.feature_mse, stage.suffix());
-          std::fflush(stdout);  // each step shows at once when stdout is a file or a pipe
-          check_cancel("c search");
-        },
-        [&](const TrainProgress& p) {
-          check_cancel("c search");
-          search_ends.record(p);
-        });
-    for (const auto& s : r.steps) steps.emplace_back(s.c, s.objective);
-    o.c = r.best_c;
-    fmt::print("chosen c = {:.4g}\n", o.c);
-    if (const std::string ends = search_ends.summary(); !ends.empty())
-      fmt::print("c search epochs per stage (mean last epoch / cap): {}\n", ends);
-    write_png(plot_c_search(steps), c_search_png);
-  } else {
-    o.c = c_value(a.c);
+  const TrainOptions search = search_options(a);
+  double search_steps = 0.0;
+  StageEnds search_ends;
+  CSearchOptions search_shards;
+  if (shards) {
+    search_shards.lookahead = shards->executor->width() - 1;
+    search_shards.train_batch = [&](const std::vector<double>& cs) {
+      std::vector<ShardTask> tasks;
+      for (double c : cs) {
+        ShardTask task{fmt::format("c candidate {}", c), shards->command, {}, {}};
+        task.command.insert(task.command.end(),
+                            {"--c-candidate", fmt::format("{}", c), "--shards", shards->dir});
+        task.run = [&, c] {
+          run_c_shard(shards->dir, data, search, search_shards, c, [&](const TrainProgress& p) {
+            check_cancel("c search");
+            search_ends.record(p);
+          });
+        };
+        task.done = [&, c] {
+          return read_shard(c_shard_path(shards->dir, c), c_shard_key(data, search, search_shards, c))
+              .has_value();
+        };
+        tasks.push_back(std::move(task));
+      }
+      shards->executor->run("c-search", tasks);
+      std::vector<ReconstructionErrors> errors;
+      for (double c : cs)
+        errors.push_back(
+            *read_shard(c_shard_path(shards->dir, c), c_shard_key(data, search, search_shards, c)));
+      return errors;
+    };
   }
+  fmt::print(
+      "c search ({} fine-tuning epochs per candidate), objective = param MSE + feature MSE on 20% held "
+      "out\n",
+      a.search_epochs);
+  const CSearchResult r = search_c(
+      data, search, search_shards,
+      [&](const CSearchStep& s) {
+        ++search_steps;
+        stage(std::min(1.0, search_steps / kSearchSteps));
+        fmt::print("  c = {:<8.4g} objective {:.5f} (params {:.5f}, features {:.5f}){}\n", s.c, s.objective,
+                   s.param_mse, s.feature_mse, stage.suffix());
+        std::fflush(stdout);  // each step shows at once when stdout is a file or a pipe
+        check_cancel("c search");
+      },
+      [&](const TrainProgress& p) {
+        check_cancel("c search");
+        search_ends.record(p);
+      });
+  fmt::print("chosen c = {:.4g}\n", r.best_c);
+  if (const std::string ends = search_ends.summary(); !ends.empty())
+    fmt::print("c search epochs per stage (mean last epoch / cap): {}\n", ends);
+  write_png(plot_c_search(c_search_steps(r)), c_search_png);
+  return r;
+}
+
+std::vector<std::pair<double, double>> c_search_steps(const CSearchResult& r) {
+  std::vector<std::pair<double, double>> steps;
+  for (const auto& s : r.steps) steps.emplace_back(s.c, s.objective);
+  return steps;
+}
+
+void write_c_search(const CSearchResult& r, const std::string& path) {
+  nlohmann::json steps = nlohmann::json::array();
+  for (const CSearchStep& s : r.steps)
+    steps.push_back(
+        {{"c", s.c}, {"objective", s.objective}, {"param_mse", s.param_mse}, {"feature_mse", s.feature_mse}});
+  write_file_atomically(
+      path,
+      nlohmann::json{{"format", "procspace-c-search"}, {"version", 1}, {"c", r.best_c}, {"steps", steps}}
+              .dump(2) +
+          "\n");
+}
+
+CSearchResult read_c_search(const std::string& path) {
+  const nlohmann::json j = parse_json(read_file(path), path);
+  if (j.value("format", "") != "procspace-c-search" || j.value("version", 0) != 1)
+    throw FormatError(
+        fmt::format("{} is no procspace c search (format procspace-c-search, version 1)", path));
+  CSearchResult r;
+  r.best_c = json_field<double>(j, "c", path);
+  for (const nlohmann::json& s : j.at("steps"))
+    r.steps.push_back({json_field<double>(s, "c", path), json_field<double>(s, "objective", path),
+                       json_field<double>(s, "param_mse", path), json_field<double>(s, "feature_mse", path)});
+  if (!std::isfinite(r.best_c) || r.best_c < 0.0 || r.steps.empty())
+    throw FormatError(fmt::format("{}: no finite c >= 0 chosen, or no steps", path));
+  return r;
+}
+
+Bundle train_with_c_and_write(const TrainingData& data, const TrainArgs& a, double c,
+                              const std::vector<std::pair<double, double>>& c_search, const std::string& out,
+                              const std::string& loss_png, const StageProgress& stage) {
+  TrainOptions o = options_from(a);
+  o.c = o.inputs == InputMode::kParams ? 0.0 : c;  // no feature outputs: c has no effect
   Progress line;
   Bundle b = train_autoencoder(data, o, [&](const TrainProgress& p) {
     check_cancel("training");
-    if (p.elapsed_s + p.eta_s > 0.0)
-      stage(search_share + (1.0 - search_share) * p.elapsed_s / (p.elapsed_s + p.eta_s));
+    if (p.elapsed_s + p.eta_s > 0.0) stage(p.elapsed_s / (p.elapsed_s + p.eta_s));
     if (p.stage_index == p.stage_count && (p.epoch == p.epochs || p.stopped))
-      line.finish(training_line(p) + stage.suffix());
+      line.finish(stage.prefix() + training_line(p) + stage.suffix());
     else
-      line.update(training_line(p) + stage.suffix());
+      line.update(stage.prefix() + training_line(p) + stage.suffix());
   });
-  b.c_search = steps;
+  b.c_search = c_search;
   write_bundle(b, out);
   write_png(plot_history(b), loss_png);
   const ReconstructionErrors e = reconstruction_errors(b, data);
@@ -327,6 +363,20 @@ Bundle train_and_write(const TrainingData& data, const TrainArgs& a, const std::
       to_string(b.denoise), e.param_mse, e.feature_mse);
   fmt::print("loss curve: {}\n", loss_png);
   return b;
+}
+
+Bundle train_and_write(const TrainingData& data, const TrainArgs& a, const std::string& out,
+                       const std::string& loss_png, const std::string& c_search_png, const Shards* shards,
+                       const StageProgress& stage) {
+  if (parse_input_mode(a.inputs) == InputMode::kParams || a.c != "auto")
+    return train_with_c_and_write(data, a, a.c == "auto" ? 0.0 : c_value(a.c), {}, out, loss_png, stage);
+  // The share done: the c search its first kSearchShare, then the training.
+  constexpr double kSearchShare = 0.6;
+  StageProgress search_part = stage, training_part = stage;
+  search_part.fraction = [&stage](double f) { stage(kSearchShare * f); };
+  training_part.fraction = [&stage](double f) { stage(kSearchShare + (1.0 - kSearchShare) * f); };
+  const CSearchResult r = search_c_and_plot(data, a, c_search_png, shards, search_part);
+  return train_with_c_and_write(data, a, r.best_c, c_search_steps(r), out, loss_png, training_part);
 }
 
 CrossValidationResult cv_and_write(const TrainingData& data, const TrainOptions& options, int folds,
@@ -478,7 +528,9 @@ void add_train_commands(CLI::App& app) {
       ->check(whole(1, 1000));
   cv->add_option("--mode", shard_args->mode, "the denoising mode of --fold: features|params|both|none")
       ->check(CLI::IsMember({"features", "params", "both", "none"}));
-  cv->add_option("--c-from", shard_args->c_from, "use the c of this bundle (instead of --c)");
+  cv->add_option(
+      "--c-from", shard_args->c_from,
+      "use the c of this bundle, or of this c search (the pipeline's c-search.json), instead of --c");
   add_training_options(cv);
 }
 

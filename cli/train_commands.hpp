@@ -70,6 +70,24 @@ double c_value(const std::string& text);
 train::Bundle train_and_write(const train::TrainingData& data, const TrainArgs& a, const std::string& out,
                               const std::string& loss_png, const std::string& c_search_png,
                               const Shards* shards = nullptr, const StageProgress& stage = {});
+// The c search alone (--c auto, its candidates as `shards` where given): prints each step, writes the plot to
+// `c_search_png` and returns the steps and the chosen c.
+train::CSearchResult search_c_and_plot(const train::TrainingData& data, const TrainArgs& a,
+                                       const std::string& c_search_png, const Shards* shards = nullptr,
+                                       const StageProgress& stage = {});
+// A search's (c, objective) steps, as a bundle records them.
+std::vector<std::pair<double, double>> c_search_steps(const train::CSearchResult& r);
+// A c search as JSON ({"format": "procspace-c-search", "version": 1, "c", "steps": [{"c", "objective",
+// "param_mse", "feature_mse"}]}, every double as it round-trips), written atomically; read back exactly.
+// read_c_search throws IoError, FormatError.
+void write_c_search(const train::CSearchResult& r, const std::string& path);
+train::CSearchResult read_c_search(const std::string& path);
+// Trains a's bundle with feature weight c (0 for --inputs params), records `c_search` in it, writes it to
+// `out` and its loss curve to `loss_png`; prints what it did. train_and_write is search_c_and_plot then this.
+train::Bundle train_with_c_and_write(const train::TrainingData& data, const TrainArgs& a, double c,
+                                     const std::vector<std::pair<double, double>>& c_search,
+                                     const std::string& out, const std::string& loss_png,
+                                     const StageProgress& stage = {});
 // Table 1: cross-validation of the four denoising modes (its folds x modes as `shards` where given), written
 // to `json_path` and printed.
 train::CrossValidationResult cv_and_write(const train::TrainingData& data, const train::TrainOptions& options,

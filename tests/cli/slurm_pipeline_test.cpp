@@ -68,7 +68,7 @@ TEST_F(SlurmPipeline, FailedShardIsReportedRerunResumesAndOutputsEqualLocal) {
   fs::remove(blocked);
   const RunResult resumed = run_on_slurm(kTinyPipeline + " --out " + slurm.string());
   ASSERT_EQ(resumed.code, 0) << resumed.output;
-  EXPECT_NE(resumed.output.find("[2/6] bundle: valid output kept"), std::string::npos) << resumed.output;
+  EXPECT_NE(resumed.output.find("[3/7] bundle: valid output kept"), std::string::npos) << resumed.output;
   EXPECT_NE(resumed.output.find("cv: 1 shard as Slurm job array"), std::string::npos) << resumed.output;
 
   // Every output the two runs share is byte-identical, up to the output folder's name (eval.json names the

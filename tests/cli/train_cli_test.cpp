@@ -58,24 +58,24 @@ RunResult TrainCli::first_;
 
 TEST_F(TrainCli, PipelineWritesEveryStageOutputAndASummary) {
   ASSERT_EQ(first_.code, 0) << first_.output;
-  for (const char* name :
-       {"dataset/manifest.json", "dataset/params.npy", "dataset/features.npy", "bundle/manifest.json",
-        "bundle/weights.bin", "baseline/manifest.json", "cv.json", "eval.json", "pipeline.json"})
+  for (const char* name : {"dataset/manifest.json", "dataset/params.npy", "dataset/features.npy",
+                           "bundle/manifest.json", "bundle/weights.bin", "baseline/manifest.json",
+                           "c-search.json", "cv.json", "eval.json", "pipeline.json"})
     EXPECT_TRUE(fs::is_regular_file(run_dir() / name)) << name;
   for (const char* name : {"loss.png", "c-search.png", "baseline-loss.png", "dn.png", "reach.png",
                            "grid-slice.png", "grid-line.png"})
     EXPECT_GT(png_size(run_dir() / name).first, 0) << name;
-  for (const char* stage :
-       {"[1/6] dataset", "[2/6] bundle", "[3/6] baseline", "[4/6] cv", "[5/6] eval", "[6/6] grids"})
+  for (const char* stage : {"[1/7] dataset", "[2/7] c-search", "[3/7] bundle", "[4/7] baseline", "[5/7] cv",
+                            "[6/7] eval", "[7/7] grids"})
     EXPECT_NE(first_.output.find(stage), std::string::npos) << stage;
   EXPECT_NE(first_.output.find("stage"), std::string::npos);  // the summary table's header
   // Its log is a pipe here: whole progress lines, never a line redrawn with '\r'.
   EXPECT_EQ(first_.output.find('\r'), std::string::npos);
   EXPECT_NE(first_.output.find("epoch    4/4"), std::string::npos) << first_.output;
   // The run's ETA: on the stage lines once a stage is done, and on the lines within a stage.
-  EXPECT_NE(first_.output.find("[2/6] bundle: running (not done yet); pipeline ETA "), std::string::npos)
+  EXPECT_NE(first_.output.find("[3/7] bundle: running (not done yet); pipeline ETA "), std::string::npos)
       << first_.output;
-  EXPECT_NE(first_.output.find("[4/6] cv done in "), std::string::npos) << first_.output;
+  EXPECT_NE(first_.output.find("[5/7] cv done in "), std::string::npos) << first_.output;
   EXPECT_NE(first_.output.find("fold 1/2: e_total"), std::string::npos) << first_.output;
   EXPECT_NE(first_.output.find("(1/8, ETA "), std::string::npos) << first_.output;
   const std::string cv = slurp(run_dir() / "cv.json");
@@ -103,17 +103,49 @@ TEST_F(TrainCli, RerunKeepsValidStagesAndRedoesADamagedOne) {
   { std::ofstream(run_dir() / "cv.json") << "{\"folds\": 2, \"normalized\": {"; }
   const RunResult redo = run_procspace(tiny_pipeline() + " --out " + run_dir().string());
   ASSERT_EQ(redo.code, 0) << redo.output;
-  EXPECT_NE(redo.output.find("[4/6] cv: running"), std::string::npos) << redo.output;
-  EXPECT_NE(redo.output.find("[2/6] bundle: valid output kept"), std::string::npos) << redo.output;
-  EXPECT_NE(redo.output.find("[5/6] eval: valid output kept"), std::string::npos) << redo.output;
+  EXPECT_NE(redo.output.find("[5/7] cv: running"), std::string::npos) << redo.output;
+  EXPECT_NE(redo.output.find("[3/7] bundle: valid output kept"), std::string::npos) << redo.output;
+  EXPECT_NE(redo.output.find("[6/7] eval: valid output kept"), std::string::npos) << redo.output;
   EXPECT_NE(slurp(run_dir() / "cv.json").find("\"normalized\""), std::string::npos);
 
   // Other options for a stage redo it and the stages that read its output.
   const RunResult other = run_procspace(tiny_pipeline(3) + " --out " + run_dir().string());
   ASSERT_EQ(other.code, 0) << other.output;
-  EXPECT_NE(other.output.find("[1/6] dataset: valid output kept"), std::string::npos) << other.output;
-  EXPECT_NE(other.output.find("[2/6] bundle: running"), std::string::npos) << other.output;
-  EXPECT_NE(other.output.find("[5/6] eval: running"), std::string::npos) << other.output;
+  EXPECT_NE(other.output.find("[1/7] dataset: valid output kept"), std::string::npos) << other.output;
+  EXPECT_NE(other.output.find("[3/7] bundle: running"), std::string::npos) << other.output;
+  EXPECT_NE(other.output.find("[6/7] eval: running"), std::string::npos) << other.output;
+}
+
+// Starts `procspace ARGS` with stdout and stderr into `log`; its pid.
+pid_t spawn_logged(const std::string& arguments, const std::string& log) {
+  std::vector<std::string> args{procspace_binary()};
+  std::istringstream words(arguments);
+  for (std::string w; words >> w;) args.push_back(w);
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = 0;
+  const int spawned = ::posix_spawn(&pid, args[0].c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return spawned == 0 ? pid : -1;
+}
+
+// Waits up to a minute until `log` holds every one of `texts` (the pipeline flushes its stage lines); on
+// time out, kills `pid`.
+bool wait_for_lines(pid_t pid, const std::string& log, const std::vector<std::string>& texts) {
+  for (int i = 0; i < 600; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const std::string text = slurp(log);
+    bool all = true;
+    for (const std::string& t : texts) all = all && text.find(t) != std::string::npos;
+    if (all) return true;
+  }
+  ::kill(pid, SIGKILL), ::waitpid(pid, nullptr, 0);
+  return false;
 }
 
 TEST_F(TrainCli, CtrlCInAStageLeavesNoStageOutput) {
@@ -122,30 +154,11 @@ TEST_F(TrainCli, CtrlCInAStageLeavesNoStageOutput) {
   fs::create_directories(dir);
   fs::copy(run_dir() / "dataset", dir / "dataset", fs::copy_options::recursive);
   fs::copy(run_dir() / "pipeline.json", dir / "pipeline.json");  // the dataset stage is kept
-  // Long c search epochs keep the bundle stage busy until the signal comes.
+  // Long c search epochs keep the c-search stage busy until the signal comes.
   const std::string out = (dir / "log.txt").string();
-  std::vector<std::string> args{procspace_binary()};
-  std::istringstream words(tiny_pipeline(4, 100000) + " --out " + dir.string());
-  for (std::string w; words >> w;) args.push_back(w);
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = 0;
-  const int spawned = ::posix_spawn(&pid, args[0].c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  ASSERT_EQ(spawned, 0);
-  // Wait until the bundle stage runs (the pipeline flushes its stage lines), then interrupt it.
-  bool started = false;
-  for (int i = 0; i < 600 && !started; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    started = slurp(out).find("bundle: running") != std::string::npos;
-  }
-  if (!started) ::kill(pid, SIGKILL), ::waitpid(pid, nullptr, 0);
-  ASSERT_TRUE(started) << slurp(out);
+  const pid_t pid = spawn_logged(tiny_pipeline(4, 100000) + " --out " + dir.string(), out);
+  ASSERT_GT(pid, 0);
+  ASSERT_TRUE(wait_for_lines(pid, out, {"c-search: running"})) << slurp(out);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ASSERT_EQ(::kill(pid, SIGINT), 0);
   int status = 0;
@@ -155,9 +168,56 @@ TEST_F(TrainCli, CtrlCInAStageLeavesNoStageOutput) {
   EXPECT_NE(slurp(out).find("cancelled"), std::string::npos) << slurp(out);
   EXPECT_FALSE(fs::exists(dir / "bundle"));
   EXPECT_FALSE(fs::exists(dir / "c-search.png"));
+  EXPECT_FALSE(fs::exists(dir / "c-search.json"));
   const std::string state = slurp(dir / "pipeline.json");
+  EXPECT_EQ(state.find("\"c-search\""), std::string::npos) << state;
   EXPECT_EQ(state.find("\"bundle\""), std::string::npos) << state;
   EXPECT_NE(state.find("\"dataset\""), std::string::npos) << state;
+}
+
+// With --parallel 2 the bundle's and the baseline's trainings run beside cv's folds (cv reads only the c
+// search's c); the results are those of --parallel 1, byte for byte, and a run killed while cv runs resumes
+// with the bundle and the baseline kept.
+TEST_F(TrainCli, BundleAndBaselineTrainBesideCvAndAKilledRunResumes) {
+  ASSERT_EQ(first_.code, 0) << first_.output;
+  const fs::path dir = dir_ / "overlap";
+  fs::create_directories(dir);
+  fs::copy(run_dir() / "dataset", dir / "dataset", fs::copy_options::recursive);
+  fs::copy(run_dir() / "pipeline.json", dir / "pipeline.json");  // the dataset stage is kept
+  std::string parallel = tiny_pipeline();
+  parallel.replace(parallel.find("--parallel 1"), 12, "--parallel 2");
+  // Long cv epochs keep cv busy: the bundle and the baseline finish while it runs; then the run is killed.
+  std::string long_cv = parallel;
+  long_cv.replace(long_cv.find("--cv-epochs 2"), 13, "--cv-epochs 100000");
+  const std::string out = (dir / "log.txt").string();
+  const pid_t pid = spawn_logged(long_cv + " --out " + dir.string(), out);
+  ASSERT_GT(pid, 0);
+  ASSERT_TRUE(wait_for_lines(pid, out, {"[3/7] bundle done in", "[4/7] baseline done in"})) << slurp(out);
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  ASSERT_EQ(::waitpid(pid, nullptr, 0), pid);
+  const std::string log = slurp(out);
+  EXPECT_EQ(log.find("[5/7] cv done"), std::string::npos) << log;  // the bundle was done first
+  EXPECT_LT(log.find("[5/7] cv: running"), log.find("[3/7] bundle done in")) << log;
+  std::string state = slurp(dir / "pipeline.json");
+  for (const char* stage : {"\"c-search\"", "\"bundle\"", "\"baseline\""})
+    EXPECT_NE(state.find(stage), std::string::npos) << stage << state;
+  EXPECT_EQ(state.find("\"cv\""), std::string::npos) << state;
+
+  const RunResult resumed = run_procspace(parallel + " --out " + dir.string());
+  ASSERT_EQ(resumed.code, 0) << resumed.output;
+  for (const char* line : {"[2/7] c-search: valid output kept", "[3/7] bundle: valid output kept",
+                           "[4/7] baseline: valid output kept", "[5/7] cv: running"})
+    EXPECT_NE(resumed.output.find(line), std::string::npos) << line << resumed.output;
+  EXPECT_EQ(resumed.output.find('\r'), std::string::npos);
+  // The same numbers as a run one training at a time (from the same dataset).
+  const fs::path serial = dir_ / "serial";
+  fs::create_directories(serial);
+  fs::copy(run_dir() / "dataset", serial / "dataset", fs::copy_options::recursive);
+  fs::copy(run_dir() / "pipeline.json", serial / "pipeline.json");
+  const RunResult one = run_procspace(tiny_pipeline() + " --out " + serial.string());
+  ASSERT_EQ(one.code, 0) << one.output;
+  for (const char* file : {"c-search.json", "bundle/weights.bin", "baseline/weights.bin", "cv.json"})
+    EXPECT_EQ(slurp(dir / file), slurp(serial / file)) << file;
 }
 
 TEST_F(TrainCli, GridDrawsALineOfOursAboveTheBaseline) {

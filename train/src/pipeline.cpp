@@ -9,6 +9,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <thread>
 
 #include "procspace/models/atomic_file.hpp"
 #include "procspace/models/error.hpp"
@@ -61,6 +62,41 @@ std::string rerun_reason(const PipelineStage& stage, const nlohmann::json& state
 
 }  // namespace
 
+SlotPool::SlotPool(int size) : size_(std::max(1, size)) {}
+
+void SlotPool::acquire(int slots) {
+  slots = std::clamp(slots, 1, size_);
+  std::unique_lock<std::mutex> lock(mutex_);
+  const uint64_t ticket = next_ticket_++;
+  freed_.wait(lock, [&] { return serving_ == ticket && used_ + slots <= size_; });
+  used_ += slots;
+  peak_ = std::max(peak_, used_);
+  ++serving_;
+  freed_.notify_all();  // the next ticket may fit too
+}
+
+void SlotPool::release(int slots) {
+  slots = std::clamp(slots, 1, size_);
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    used_ -= slots;
+  }
+  freed_.notify_all();
+}
+
+int SlotPool::peak() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return peak_;
+}
+
+SlotLease::SlotLease(SlotPool* pool, int slots) : pool_(slots > 0 ? pool : nullptr), slots_(slots) {
+  if (pool_) pool_->acquire(slots_);
+}
+
+SlotLease::~SlotLease() {
+  if (pool_) pool_->release(slots_);
+}
+
 PipelineEta::PipelineEta(std::function<double()> now) : now_(std::move(now)) {
   if (!now_) {
     const auto origin = std::chrono::steady_clock::now();
@@ -70,50 +106,63 @@ PipelineEta::PipelineEta(std::function<double()> now) : now_(std::move(now)) {
   }
 }
 
-void PipelineEta::plan(std::vector<double> weights) {
-  const std::lock_guard<std::mutex> lock(mutex_);
-  weights_ = std::move(weights);
-  stage_ = 0, running_ = false, fraction_ = 0.0, done_weight_ = 0.0, done_seconds_ = 0.0;
+PipelineEta::Planned* PipelineEta::find(const std::string& stage) {
+  for (Planned& p : stages_)
+    if (p.name == stage) return &p;
+  return nullptr;
 }
 
-void PipelineEta::start(size_t stage) {
-  const std::lock_guard<std::mutex> lock(mutex_);
-  stage_ = stage, running_ = stage < weights_.size(), fraction_ = 0.0, stage_start_ = now_();
+double PipelineEta::busy_seconds() const {
+  return busy_ + (running_ > 0 ? now_() - busy_since_ : 0.0);
 }
 
-void PipelineEta::finish() {
+void PipelineEta::plan(std::vector<std::pair<std::string, double>> weights) {
   const std::lock_guard<std::mutex> lock(mutex_);
-  if (!running_) return;
-  done_weight_ += weights_[stage_];
-  done_seconds_ += now_() - stage_start_;
-  running_ = false, ++stage_;
+  stages_.clear();
+  for (auto& [name, weight] : weights) stages_.push_back({std::move(name), weight});
+  running_ = 0, busy_ = 0.0, busy_since_ = 0.0;
 }
 
-void PipelineEta::progress(double fraction) {
+void PipelineEta::start(const std::string& stage) {
   const std::lock_guard<std::mutex> lock(mutex_);
-  fraction_ = std::isfinite(fraction) ? std::clamp(fraction, 0.0, 1.0) : 0.0;
+  Planned* p = find(stage);
+  if (!p || p->running) return;
+  if (running_++ == 0) busy_since_ = now_();
+  p->running = true, p->fraction = 0.0;
+}
+
+void PipelineEta::finish(const std::string& stage) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  Planned* p = find(stage);
+  if (!p || !p->running) return;
+  p->running = false, p->fraction = 1.0;
+  if (--running_ == 0) busy_ += now_() - busy_since_;
+}
+
+void PipelineEta::progress(const std::string& stage, double fraction) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  Planned* p = find(stage);
+  if (p && p->running) p->fraction = std::isfinite(fraction) ? std::clamp(fraction, 0.0, 1.0) : 0.0;
 }
 
 double PipelineEta::seconds_left() const {
   const std::lock_guard<std::mutex> lock(mutex_);
-  double after = 0.0;  // the weight of the stages after the running one (or after the last done)
-  for (size_t k = running_ ? stage_ + 1 : stage_; k < weights_.size(); ++k) after += weights_[k];
-  const double stage_seconds = running_ ? now_() - stage_start_ : 0.0;
-  const double stage_weight = running_ ? weights_[stage_] * fraction_ : 0.0;
-  const double measured_weight = done_weight_ + stage_weight;
-  if (measured_weight <= 0.0) return -1.0;
-  // The running stage's time counts once it has told a share done.
-  const double per_weight = (done_seconds_ + (fraction_ > 0.0 ? stage_seconds : 0.0)) / measured_weight;
-  // The running stage by its own rate once under way, else by the run's.
-  const double stage_left = !running_         ? 0.0
-                            : fraction_ > 0.0 ? stage_seconds * (1.0 - fraction_) / fraction_
-                                              : per_weight * weights_[stage_] - stage_seconds;
-  return std::max(0.0, stage_left) + per_weight * after;
+  double total = 0.0, done = 0.0;
+  for (const Planned& p : stages_) total += p.weight, done += p.weight * p.fraction;
+  if (done <= 0.0) return -1.0;
+  return std::max(0.0, busy_seconds() * (total - done) / done);
 }
 
 std::string PipelineEta::text() const {
   const double left = seconds_left();
   return left < 0.0 ? std::string() : "pipeline ETA " + format_duration(left);
+}
+
+bool PipelineEta::finished() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  for (const Planned& p : stages_)
+    if (p.running || p.fraction < 1.0) return false;
+  return true;
 }
 
 std::string format_duration(double seconds) {
@@ -122,9 +171,38 @@ std::string format_duration(double seconds) {
 }
 
 std::vector<StageReport> run_pipeline(const std::vector<PipelineStage>& stages, const std::string& state_path,
-                                      const PipelineLog& log) {
+                                      const PipelineLog& log, SlotPool* slots) {
   check_stages(stages);
   nlohmann::json state = read_state(state_path, log);
+  // Which stages run (decided before any runs, as each depends only on the state file and the stages
+  // before it), so the ETA knows the plan.
+  std::map<std::string, std::string> full_key;  // stage -> its key with those of its inputs
+  std::map<std::string, size_t> index;          // stage -> its place in `stages`
+  std::vector<std::string> reasons;             // why each stage runs, "" where its output is kept
+  std::set<std::string> will_run;
+  std::vector<std::pair<std::string, double>> weights;
+  for (const PipelineStage& stage : stages) {
+    std::string key = stage.key, rerun_input;
+    for (const std::string& input : stage.inputs) {
+      key += "; " + input + ": " + full_key.at(input);
+      if (will_run.count(input)) rerun_input = input;
+    }
+    index[stage.name] = full_key.size();
+    full_key[stage.name] = key;
+    reasons.push_back(rerun_reason(stage, state, key, rerun_input));
+    if (!reasons.back().empty()) will_run.insert(stage.name), weights.emplace_back(stage.name, stage.weight);
+  }
+  PipelineEta own_eta;
+  PipelineEta& eta = log.eta ? *log.eta : own_eta;
+  eta.plan(weights);
+
+  // Everything below that `mutex` guards: the state, its file, the lines, each stage's status.
+  std::mutex mutex;
+  std::condition_variable changed;
+  enum class Status { kWaiting, kRunning, kDone, kFailed };
+  std::vector<Status> status(stages.size(), Status::kWaiting);
+  std::vector<StageReport> reports(stages.size());
+  std::exception_ptr error;
   const auto save_state = [&] {
     write_file_atomically(
         state_path,
@@ -133,57 +211,82 @@ std::vector<StageReport> run_pipeline(const std::vector<PipelineStage>& stages, 
   const auto print = [&](const std::string& line) {
     if (log.stage) log.stage(line);
   };
-  // Which stages run (decided before any runs, as each depends only on the state file and the stages
-  // before it), so the ETA knows the plan.
-  std::map<std::string, std::string> full_key;  // stage -> its key with those of its inputs
-  std::vector<std::string> reasons;             // why each stage runs, "" where its output is kept
-  std::set<std::string> will_run;
-  std::vector<double> weights;
-  for (const PipelineStage& stage : stages) {
-    std::string key = stage.key, rerun_input;
-    for (const std::string& input : stage.inputs) {
-      key += "; " + input + ": " + full_key.at(input);
-      if (will_run.count(input)) rerun_input = input;
-    }
-    full_key[stage.name] = key;
-    reasons.push_back(rerun_reason(stage, state, key, rerun_input));
-    if (!reasons.back().empty()) will_run.insert(stage.name), weights.push_back(stage.weight);
-  }
-  PipelineEta own_eta;
-  PipelineEta& eta = log.eta ? *log.eta : own_eta;
-  eta.plan(weights);
   const auto with_eta = [&](std::string line) {
     const std::string text = eta.text();
     return text.empty() ? line : line + "; " + text;
   };
-  std::vector<StageReport> reports;
-  size_t planned = 0;
-  for (size_t i = 0; i < stages.size(); ++i) {
+  const auto step = [&](size_t i) { return fmt::format("[{}/{}] {}", i + 1, stages.size(), stages[i].name); };
+  // Runs stage i (a kept stage's line and report); its lines and records under the mutex, its work outside.
+  const auto run_stage = [&](size_t i) {
     const PipelineStage& stage = stages[i];
-    const std::string& key = full_key.at(stage.name);
-    const std::string step = fmt::format("[{}/{}] {}", i + 1, stages.size(), stage.name);
-    const std::string& reason = reasons[i];
-    if (reason.empty()) {
-      const nlohmann::json& recorded = state[stage.name];
-      const std::string summary = recorded.value("summary", "");
-      print(fmt::format("{}: valid output kept ({})", step, summary));
-      reports.push_back({stage.name, false, summary, recorded.value("seconds", 0.0)});
-      continue;
+    try {
+      const SlotLease lease(slots, stage.slots);
+      std::chrono::steady_clock::time_point start;
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        eta.start(stage.name);
+        print(with_eta(fmt::format("{}: running ({})", step(i), reasons[i])));
+        state.erase(stage.name);
+        save_state();
+        start = std::chrono::steady_clock::now();
+      }
+      const std::string summary = stage.run ? stage.run() : std::string();
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const std::lock_guard<std::mutex> lock(mutex);
+      state[stage.name] = {{"key", full_key.at(stage.name)}, {"seconds", seconds}, {"summary", summary}};
+      save_state();
+      eta.finish(stage.name);
+      const std::string done = fmt::format("{} done in {} ({})", step(i), format_duration(seconds), summary);
+      print(eta.finished() ? done : with_eta(done));
+      reports[i] = {stage.name, true, summary, seconds};
+      status[i] = Status::kDone;
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (!error) error = std::current_exception();
+      status[i] = Status::kFailed;
     }
-    eta.start(planned++);
-    print(with_eta(fmt::format("{}: running ({})", step, reason)));
-    state.erase(stage.name);
-    save_state();
-    const auto start = std::chrono::steady_clock::now();
-    const std::string summary = stage.run ? stage.run() : std::string();
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    state[stage.name] = {{"key", key}, {"seconds", seconds}, {"summary", summary}};
-    save_state();
-    eta.finish();
-    const std::string done = fmt::format("{} done in {} ({})", step, format_duration(seconds), summary);
-    print(planned < weights.size() ? with_eta(done) : done);
-    reports.push_back({stage.name, true, summary, seconds});
+    changed.notify_all();
+  };
+
+  std::vector<std::thread> threads;
+  std::unique_lock<std::mutex> lock(mutex);
+  for (;;) {
+    // Start every waiting stage whose inputs are done, in order, unless a stage failed.
+    bool running = false, started = false;
+    for (size_t i = 0; i < stages.size() && !error; ++i) {
+      if (status[i] == Status::kRunning) running = true;
+      if (status[i] != Status::kWaiting) continue;
+      bool ready = true;
+      for (const std::string& input : stages[i].inputs)
+        ready = ready && status[index.at(input)] == Status::kDone;
+      if (!ready) continue;
+      if (reasons[i].empty()) {
+        const nlohmann::json& recorded = state[stages[i].name];
+        const std::string summary = recorded.value("summary", "");
+        print(fmt::format("{}: valid output kept ({})", step(i), summary));
+        reports[i] = {stages[i].name, false, summary, recorded.value("seconds", 0.0)};
+        status[i] = Status::kDone;
+        started = true;
+      } else if (!slots) {  // one after the other, here
+        status[i] = Status::kRunning;
+        lock.unlock();
+        run_stage(i);
+        lock.lock();
+        started = true;
+      } else {
+        status[i] = Status::kRunning;
+        running = started = true;
+        threads.emplace_back(run_stage, i);
+      }
+    }
+    if (started) continue;  // a kept or finished stage may make others ready
+    for (Status s : status) running = running || s == Status::kRunning;
+    if (!running) break;  // all done, or a stage failed and nothing runs beside it
+    changed.wait(lock);
   }
+  lock.unlock();
+  for (std::thread& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
   return reports;
 }
 
