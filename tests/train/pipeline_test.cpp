@@ -189,6 +189,19 @@ TEST(PipelineEta, TheWorkLeftAtTheRateTheRunHasDoneWorkSoFar) {
   EXPECT_TRUE(eta.finished());
 }
 
+TEST(PipelineEta, NoLessThanARunningStageNeedsAtItsOwnRate) {
+  double now = 0.0;
+  PipelineEta eta([&now] { return now; });
+  eta.plan({{"a", 10.0}, {"b", 1.0}});  // b's weight guessed too low for these options
+  eta.start("a");
+  now = 10.0;
+  eta.finish("a");  // 1 s per weight
+  eta.start("b");
+  now = 20.0;
+  eta.progress("b", 0.25);  // by the work: 20 s / 10.25 x 0.75 = 1.5 s; by b's own rate 30 s
+  EXPECT_DOUBLE_EQ(eta.seconds_left(), 30.0);
+}
+
 TEST(SlotPool, ServesRequestsInOrderAndNeverMoreThanItsSize) {
   SlotPool pool(2);
   pool.acquire(1);

@@ -128,7 +128,7 @@ void PipelineEta::start(const std::string& stage) {
   Planned* p = find(stage);
   if (!p || p->running) return;
   if (running_++ == 0) busy_since_ = now_();
-  p->running = true, p->fraction = 0.0;
+  p->running = true, p->fraction = 0.0, p->started = now_();
 }
 
 void PipelineEta::finish(const std::string& stage) {
@@ -147,10 +147,14 @@ void PipelineEta::progress(const std::string& stage, double fraction) {
 
 double PipelineEta::seconds_left() const {
   const std::lock_guard<std::mutex> lock(mutex_);
-  double total = 0.0, done = 0.0;
-  for (const Planned& p : stages_) total += p.weight, done += p.weight * p.fraction;
+  double total = 0.0, done = 0.0, running_left = 0.0;
+  for (const Planned& p : stages_) {
+    total += p.weight, done += p.weight * p.fraction;
+    if (p.running && p.fraction > 0.0)
+      running_left = std::max(running_left, (now_() - p.started) * (1.0 - p.fraction) / p.fraction);
+  }
   if (done <= 0.0) return -1.0;
-  return std::max(0.0, busy_seconds() * (total - done) / done);
+  return std::max({0.0, running_left, busy_seconds() * (total - done) / done});
 }
 
 std::string PipelineEta::text() const {

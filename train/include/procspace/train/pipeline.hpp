@@ -59,8 +59,9 @@ class SlotLease {
 
 // The time a pipeline run has left: the planned work not yet done (the weights of the stages that will run,
 // less the finished ones and the told shares of the running ones) at the rate the run has done work so far
-// (the work done over the seconds it has been running a stage). With stages running at once, that rate is
-// their combined one. Thread safe.
+// (the work done over the seconds it has been running a stage; with stages running at once, their combined
+// rate), but no less than any running stage needs at its own rate (its time so far over its share done:
+// weights guessed wrong for the options at hand are corrected by the stage that runs). Thread safe.
 class PipelineEta {
  public:
   // `now` gives seconds on a steady clock (default: std::chrono::steady_clock).
@@ -77,7 +78,7 @@ class PipelineEta {
  private:
   struct Planned {
     std::string name;
-    double weight = 0.0, fraction = 0.0;  // fraction 1: done
+    double weight = 0.0, fraction = 0.0, started = 0.0;  // fraction 1: done
     bool running = false;
   };
   Planned* find(const std::string& stage);
