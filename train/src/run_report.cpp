@@ -91,7 +91,9 @@ void stages_section(RunReport& r, const json& stages) {
   Section s{"stages", "Stages", ""};
   std::vector<std::vector<std::string>> rows;
   double total = 0.0;
-  for (const char* name : {"dataset", "bundle", "baseline", "cv", "eval", "grids"}) {
+  for (const char* name : {"dataset", "c-search", "bundle", "baseline", "cv", "eval", "grids"}) {
+    // Runs from before the c search was a stage of its own did it in their bundle stage.
+    if (name == std::string("c-search") && !stages.contains(name)) continue;
     if (!stages.contains(name)) {
       rows.push_back({name, "not run", "", "", ""});
       continue;
@@ -102,7 +104,8 @@ void stages_section(RunReport& r, const json& stages) {
     rows.push_back(
         {name, "done", own_options(st.value("key", "")), duration(seconds), st.value("summary", "")});
   }
-  rows.push_back({"total", "", "", duration(total), ""});
+  // The stages' own times: some run at once (bundle, baseline and cv), so their sum is more than the wall.
+  rows.push_back({"sum", "", "", duration(total), "stages that run at once overlap"});
   s.html = html_table({"stage", "state", "options", "time (h:mm:ss)", "summary"}, rows);
   r.sections.push_back(std::move(s));
 }
