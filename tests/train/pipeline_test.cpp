@@ -202,6 +202,23 @@ TEST(PipelineEta, NoLessThanARunningStageNeedsAtItsOwnRate) {
   EXPECT_DOUBLE_EQ(eta.seconds_left(), 30.0);
 }
 
+TEST(PipelineEta, AStageBesideOthersIsTimedByItsRateSinceItRunsAlone) {
+  double now = 0.0;
+  PipelineEta eta([&now] { return now; });
+  eta.plan({{"a", 1.0}, {"b", 1.0}});
+  eta.start("a");
+  eta.start("b");
+  now = 10.0;
+  eta.progress("a", 0.1);  // slow while b takes most of the cores
+  eta.progress("b", 0.9);
+  EXPECT_DOUBLE_EQ(eta.seconds_left(), 10.0 / 1.0 * 1.0);  // by the work alone: a's 90 s at its rate ignored
+  now = 11.0;
+  eta.finish("b");
+  now = 21.0;
+  eta.progress("a", 0.6);  // alone: 0.5 in 10 s, so 8 s more; by the work 21 s / 1.6 x 0.4 = 5.25 s
+  EXPECT_DOUBLE_EQ(eta.seconds_left(), 8.0);
+}
+
 TEST(SlotPool, ServesRequestsInOrderAndNeverMoreThanItsSize) {
   SlotPool pool(2);
   pool.acquire(1);

@@ -112,6 +112,12 @@ PipelineEta::Planned* PipelineEta::find(const std::string& stage) {
   return nullptr;
 }
 
+void PipelineEta::mark_alone() {
+  alone_since_ = now_(), alone_fraction_ = 0.0;
+  for (const Planned& p : stages_)
+    if (p.running) alone_fraction_ = p.fraction;  // read only while one runs
+}
+
 double PipelineEta::busy_seconds() const {
   return busy_ + (running_ > 0 ? now_() - busy_since_ : 0.0);
 }
@@ -128,7 +134,8 @@ void PipelineEta::start(const std::string& stage) {
   Planned* p = find(stage);
   if (!p || p->running) return;
   if (running_++ == 0) busy_since_ = now_();
-  p->running = true, p->fraction = 0.0, p->started = now_();
+  p->running = true, p->fraction = 0.0;
+  mark_alone();
 }
 
 void PipelineEta::finish(const std::string& stage) {
@@ -137,6 +144,7 @@ void PipelineEta::finish(const std::string& stage) {
   if (!p || !p->running) return;
   p->running = false, p->fraction = 1.0;
   if (--running_ == 0) busy_ += now_() - busy_since_;
+  mark_alone();
 }
 
 void PipelineEta::progress(const std::string& stage, double fraction) {
@@ -147,14 +155,15 @@ void PipelineEta::progress(const std::string& stage, double fraction) {
 
 double PipelineEta::seconds_left() const {
   const std::lock_guard<std::mutex> lock(mutex_);
-  double total = 0.0, done = 0.0, running_left = 0.0;
+  double total = 0.0, done = 0.0, alone_left = 0.0;
   for (const Planned& p : stages_) {
     total += p.weight, done += p.weight * p.fraction;
-    if (p.running && p.fraction > 0.0)
-      running_left = std::max(running_left, (now_() - p.started) * (1.0 - p.fraction) / p.fraction);
+    // The one stage running, by its rate since it runs alone (beside others it has only part of the cores).
+    if (running_ == 1 && p.running && p.fraction > alone_fraction_)
+      alone_left = (now_() - alone_since_) * (1.0 - p.fraction) / (p.fraction - alone_fraction_);
   }
   if (done <= 0.0) return -1.0;
-  return std::max({0.0, running_left, busy_seconds() * (total - done) / done});
+  return std::max({0.0, alone_left, busy_seconds() * (total - done) / done});
 }
 
 std::string PipelineEta::text() const {

@@ -60,8 +60,8 @@ class SlotLease {
 // The time a pipeline run has left: the planned work not yet done (the weights of the stages that will run,
 // less the finished ones and the told shares of the running ones) at the rate the run has done work so far
 // (the work done over the seconds it has been running a stage; with stages running at once, their combined
-// rate), but no less than any running stage needs at its own rate (its time so far over its share done:
-// weights guessed wrong for the options at hand are corrected by the stage that runs). Thread safe.
+// rate), but, while one stage runs alone, no less than it needs at the rate it has had since (weights guessed
+// wrong for the options at hand are corrected by the stage that runs). Thread safe.
 class PipelineEta {
  public:
   // `now` gives seconds on a steady clock (default: std::chrono::steady_clock).
@@ -78,17 +78,19 @@ class PipelineEta {
  private:
   struct Planned {
     std::string name;
-    double weight = 0.0, fraction = 0.0, started = 0.0;  // fraction 1: done
+    double weight = 0.0, fraction = 0.0;  // fraction 1: done
     bool running = false;
   };
   Planned* find(const std::string& stage);
   double busy_seconds() const;  // with the mutex held
+  void mark_alone();            // after a start or finish, with the mutex held
 
   std::function<double()> now_;
   mutable std::mutex mutex_;
   std::vector<Planned> stages_;
   int running_ = 0;
   double busy_ = 0.0, busy_since_ = 0.0;  // seconds with a stage running, before the current stretch
+  double alone_since_ = 0.0, alone_fraction_ = 0.0;  // the last start or finish; the one running's share then
 };
 
 struct StageReport {
