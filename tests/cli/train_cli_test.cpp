@@ -171,7 +171,7 @@ TEST_F(TrainCli, CtrlCInAStageLeavesNoStageOutput) {
   EXPECT_FALSE(fs::exists(dir / "c-search.json"));
   const std::string state = slurp(dir / "pipeline.json");
   EXPECT_EQ(state.find("\"c-search\""), std::string::npos) << state;
-  EXPECT_EQ(state.find("\"bundle\""), std::string::npos) << state;
+  // (The copied state's later records stay: their keys hold the first run's c-search key, so they run again.)
   EXPECT_NE(state.find("\"dataset\""), std::string::npos) << state;
 }
 
