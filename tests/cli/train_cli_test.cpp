@@ -50,6 +50,14 @@ class TrainCli : public ::testing::Test {
       GTEST_SKIP() << "procspace binary not built in " << PROCSPACE_BINARY_DIR;
   }
   static fs::path run_dir() { return dir_ / "run"; }
+  // A new run folder holding the first run's dataset and state, so its dataset stage is kept.
+  static fs::path with_the_first_dataset(const std::string& name) {
+    const fs::path dir = dir_ / name;
+    fs::create_directories(dir);
+    fs::copy(run_dir() / "dataset", dir / "dataset", fs::copy_options::recursive);
+    fs::copy(run_dir() / "pipeline.json", dir / "pipeline.json");
+    return dir;
+  }
   static fs::path dir_;
   static RunResult first_;
 };
@@ -150,10 +158,7 @@ bool wait_for_lines(pid_t pid, const std::string& log, const std::vector<std::st
 
 TEST_F(TrainCli, CtrlCInAStageLeavesNoStageOutput) {
   ASSERT_EQ(first_.code, 0) << first_.output;
-  const fs::path dir = dir_ / "cancel";
-  fs::create_directories(dir);
-  fs::copy(run_dir() / "dataset", dir / "dataset", fs::copy_options::recursive);
-  fs::copy(run_dir() / "pipeline.json", dir / "pipeline.json");  // the dataset stage is kept
+  const fs::path dir = with_the_first_dataset("cancel");
   // Long c search epochs keep the c-search stage busy until the signal comes.
   const std::string out = (dir / "log.txt").string();
   const pid_t pid = spawn_logged(tiny_pipeline(4, 100000) + " --out " + dir.string(), out);
@@ -180,10 +185,7 @@ TEST_F(TrainCli, CtrlCInAStageLeavesNoStageOutput) {
 // with the bundle and the baseline kept.
 TEST_F(TrainCli, BundleAndBaselineTrainBesideCvAndAKilledRunResumes) {
   ASSERT_EQ(first_.code, 0) << first_.output;
-  const fs::path dir = dir_ / "overlap";
-  fs::create_directories(dir);
-  fs::copy(run_dir() / "dataset", dir / "dataset", fs::copy_options::recursive);
-  fs::copy(run_dir() / "pipeline.json", dir / "pipeline.json");  // the dataset stage is kept
+  const fs::path dir = with_the_first_dataset("overlap");
   std::string parallel = tiny_pipeline();
   parallel.replace(parallel.find("--parallel 1"), 12, "--parallel 2");
   // Long cv epochs keep cv busy: the bundle and the baseline finish while it runs; then the run is killed.
@@ -210,10 +212,7 @@ TEST_F(TrainCli, BundleAndBaselineTrainBesideCvAndAKilledRunResumes) {
     EXPECT_NE(resumed.output.find(line), std::string::npos) << line << resumed.output;
   EXPECT_EQ(resumed.output.find('\r'), std::string::npos);
   // The same numbers as a run one training at a time (from the same dataset).
-  const fs::path serial = dir_ / "serial";
-  fs::create_directories(serial);
-  fs::copy(run_dir() / "dataset", serial / "dataset", fs::copy_options::recursive);
-  fs::copy(run_dir() / "pipeline.json", serial / "pipeline.json");
+  const fs::path serial = with_the_first_dataset("serial");
   const RunResult one = run_procspace(tiny_pipeline() + " --out " + serial.string());
   ASSERT_EQ(one.code, 0) << one.output;
   for (const char* file : {"c-search.json", "bundle/weights.bin", "baseline/weights.bin", "cv.json"})
