@@ -36,9 +36,11 @@ double max_rss_mib() {
 void BM_CTreeConstruction(benchmark::State& state) {
   const size_t n = size_t(state.range(0));
   const Eigen::MatrixXf d = synthetic_distances(n, 7);
+  procspace::CTreeOptions options;
+  options.qmc.threads = int(state.range(1));  // the cut search's starts (the same tree for any count)
   procspace::CTreeBuild build;
   for (auto _ : state) {
-    build = procspace::build_ctree(d);
+    build = procspace::build_ctree(d, options);
     benchmark::DoNotOptimize(build.tree.root);
   }
   state.counters["quartets"] = double(build.quartet_count);
@@ -47,10 +49,13 @@ void BM_CTreeConstruction(benchmark::State& state) {
   state.counters["max_rss_MiB"] = max_rss_mib();
 }
 BENCHMARK(BM_CTreeConstruction)
-    ->Arg(250)
-    ->Arg(500)
-    ->Arg(1000)
-    ->Arg(2000)
+    ->ArgNames({"n", "threads"})
+    ->Args({250, 1})
+    ->Args({500, 1})
+    ->Args({1000, 1})
+    ->Args({1000, 2})
+    ->Args({2000, 1})
+    ->Args({2000, 2})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 

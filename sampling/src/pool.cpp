@@ -56,6 +56,7 @@ SampleResult sample_dataset(const ProceduralModel& model, const SampleOptions& o
   SamplerOptions sampler = options.sampler;
   sampler.dimension = model.spec().size();
   sampler.draw = make_pool_draw(model, options.pool);
+  sampler.ctree.qmc.threads = options.threads;  // the C-tree's cut search, on the feature workers' cores
   const FeatureFn features = [&](const std::vector<std::vector<double>>& unit) {
     std::vector<FeatureVector> out(unit.size());
     std::vector<size_t> missing;  // the draws whose features are not known

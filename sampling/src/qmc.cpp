@@ -6,12 +6,14 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <numeric>
 #include <random>
 
 #include "procspace/models/error.hpp"
+#include "procspace/models/parallel_for.hpp"
 
 namespace procspace {
 
@@ -90,11 +92,16 @@ class MaxCutSolver {
   // Eigenvector of the smallest eigenvalue of Good - alpha*Bad (the spectral relaxation of its max cut).
   Eigen::VectorXd spectral_start(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad, double alpha);
   Eigen::VectorXd sweep_cut(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad,
-                            const std::vector<Eigen::Index>& order);
-  Eigen::VectorXd rank2_cut(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad, double alpha);
+                            const std::vector<Eigen::Index>& order) const;
+  // A rank-2 start's random angles (drawn apart from the cut, so that the starts of one step can run on
+  // several threads with the draws in the one-thread order), and its cut.
+  Eigen::VectorXd rank2_angles(Eigen::Index s);
+  Eigen::VectorXd rank2_cut(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad, double alpha,
+                            Eigen::VectorXd theta) const;
+  // These and the cuts above read the solver's options and cut_quartets_ only: safe on several threads.
   void local_search(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad, double alpha,
-                    Eigen::VectorXd& x);
-  void ratio_search(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad, Eigen::VectorXd& x);
+                    Eigen::VectorXd& x) const;
+  void ratio_search(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad, Eigen::VectorXd& x) const;
 
   size_t n_;
   QmcOptions options_;
@@ -141,7 +148,7 @@ Eigen::VectorXd MaxCutSolver::spectral_start(const Eigen::MatrixXd& good, const 
 }
 
 Eigen::VectorXd MaxCutSolver::sweep_cut(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad,
-                                        const std::vector<Eigen::Index>& order) {
+                                        const std::vector<Eigen::Index>& order) const {
   // Moves taxa to the +1 side one at a time in `order`; keeps the best-ratio cut with >= 2 taxa a side.
   const Eigen::Index s = good.rows();
   Eigen::VectorXd x = -Eigen::VectorXd::Ones(s), best;
@@ -159,16 +166,21 @@ Eigen::VectorXd MaxCutSolver::sweep_cut(const Eigen::MatrixXd& good, const Eigen
   return best;
 }
 
-Eigen::VectorXd MaxCutSolver::rank2_cut(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad,
-                                        double alpha) {
+Eigen::VectorXd MaxCutSolver::rank2_angles(Eigen::Index s) {
+  std::uniform_real_distribution<double> angle(0.0, 2.0 * std::numbers::pi);
+  Eigen::VectorXd theta(s);
+  for (Eigen::Index i = 0; i < s; ++i) theta(i) = angle(rng_);
+  return theta;
+}
+
+Eigen::VectorXd MaxCutSolver::rank2_cut(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad, double alpha,
+                                        Eigen::VectorXd theta) const {
   // Burer-Monteiro-Zhang (2002) rank-2 relaxation of max cut of W = Good - alpha*Bad: unit vectors at angles
   // theta minimizing sum W_ij cos(theta_i - theta_j), by exact coordinate steps; then every half-plane cut.
   const Eigen::Index s = good.rows();
   const Eigen::MatrixXd w = good - alpha * bad;
-  std::uniform_real_distribution<double> angle(0.0, 2.0 * std::numbers::pi);
-  Eigen::VectorXd theta(s), c(s), sn(s);
-  for (Eigen::Index i = 0; i < s; ++i)
-    theta(i) = angle(rng_), c(i) = std::cos(theta(i)), sn(i) = std::sin(theta(i));
+  Eigen::VectorXd c(s), sn(s);
+  for (Eigen::Index i = 0; i < s; ++i) c(i) = std::cos(theta(i)), sn(i) = std::sin(theta(i));
   Eigen::VectorXd wc = w * c, ws = w * sn;
   for (int sweep = 0; sweep < options_.rank2_sweeps; ++sweep)
     for (Eigen::Index i = 0; i < s; ++i) {
@@ -211,7 +223,7 @@ Eigen::VectorXd MaxCutSolver::rank2_cut(const Eigen::MatrixXd& good, const Eigen
 }
 
 void MaxCutSolver::local_search(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad, double alpha,
-                                Eigen::VectorXd& x) {
+                                Eigen::VectorXd& x) const {
   const Eigen::Index s = x.size();
   Eigen::Index plus = (x.array() > 0).count();
   // Both sides must keep at least 2 taxa: first repair a start that violates it.
@@ -243,7 +255,8 @@ void MaxCutSolver::local_search(const Eigen::MatrixXd& good, const Eigen::Matrix
   }
 }
 
-void MaxCutSolver::ratio_search(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad, Eigen::VectorXd& x) {
+void MaxCutSolver::ratio_search(const Eigen::MatrixXd& good, const Eigen::MatrixXd& bad,
+                                Eigen::VectorXd& x) const {
   // Single flips that raise good(cut)/bad(cut) itself; flipping i adds x_i (G x)_i to the good cut, same for
   // bad.
   const Eigen::Index s = x.size();
@@ -350,29 +363,53 @@ Eigen::VectorXd MaxCutSolver::best_cut(const Eigen::MatrixXd& good, const Eigen:
   double alpha = 1.0;
   Eigen::VectorXd best;
   std::pair<double, double> best_gb{-1.0, 1.0};
-  const auto consider = [&](Eigen::VectorXd x) {
-    if (x.size() == 0) return;  // a rank-2 start whose every half-plane left a side below 2 taxa
-    local_search(good, bad, alpha, x);
-    ratio_search(good, bad, x);
-    const auto gb = score(x);
-    if (best.size() == 0 || ratio_better(gb.first, gb.second, best_gb.first, best_gb.second))
-      best = std::move(x), best_gb = gb;
+  // Each start is made (its random draws taken beforehand, in the order of a one-thread search) and polished
+  // on its own, on up to options_.threads threads from kParallelFrom taxa; then the starts are compared in
+  // their order: the same cuts as one start after the other.
+  constexpr Eigen::Index kParallelFrom = 64;
+  const int threads = good.rows() >= kParallelFrom ? std::max(1, options_.threads) : 1;
+  const auto consider_all = [&](const std::vector<std::function<Eigen::VectorXd()>>& starts) {
+    std::vector<Eigen::VectorXd> xs(starts.size());
+    std::vector<std::pair<double, double>> gbs(starts.size());
+    parallel_for(static_cast<Eigen::Index>(starts.size()), threads, [&](Eigen::Index k) {
+      Eigen::VectorXd x = starts[size_t(k)]();
+      if (x.size() == 0) return;  // a rank-2 start whose every half-plane left a side below 2 taxa
+      local_search(good, bad, alpha, x);
+      ratio_search(good, bad, x);
+      gbs[size_t(k)] = score(x);
+      xs[size_t(k)] = std::move(x);
+    });
+    for (size_t k = 0; k < xs.size(); ++k)
+      if (xs[k].size() > 0 &&
+          (best.size() == 0 || ratio_better(gbs[k].first, gbs[k].second, best_gb.first, best_gb.second)))
+        best = std::move(xs[k]), best_gb = gbs[k];
   };
   for (int step = 0; step < options_.alpha_steps; ++step) {
     const std::pair<double, double> before = best_gb;
     const Eigen::VectorXd v = spectral_start(good, bad, alpha);
-    consider(v.unaryExpr([](double e) { return e >= 0.0 ? 1.0 : -1.0; }));
     std::vector<Eigen::Index> order(size_t(v.size()));
     std::iota(order.begin(), order.end(), Eigen::Index(0));
     std::sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) { return v(a) < v(b); });
-    consider(sweep_cut(good, bad, order));
-    for (int r = 0; r < options_.rank2_starts; ++r) consider(rank2_cut(good, bad, alpha));
-    if (step > 0) consider(best);
+    std::vector<std::function<Eigen::VectorXd()>> starts{
+        [&] { return Eigen::VectorXd(v.unaryExpr([](double e) { return e >= 0.0 ? 1.0 : -1.0; })); },
+        [&] { return sweep_cut(good, bad, order); }};
+    std::vector<Eigen::VectorXd> angles;
+    for (int r = 0; r < options_.rank2_starts; ++r) angles.push_back(rank2_angles(good.rows()));
+    for (const Eigen::VectorXd& theta : angles)
+      starts.push_back([&] { return rank2_cut(good, bad, alpha, theta); });
+    consider_all(starts);
+    // The best so far polished at this alpha (after this step's starts above), then the random starts.
+    starts.clear();
+    const Eigen::VectorXd so_far = best;
+    if (step > 0) starts.push_back([&] { return so_far; });
+    std::vector<Eigen::VectorXd> ys;
     for (int r = 0; r < options_.random_starts; ++r) {
       Eigen::VectorXd y(good.rows());
       for (Eigen::Index i = 0; i < y.size(); ++i) y(i) = (rng_() & 1) ? 1.0 : -1.0;
-      consider(std::move(y));
+      ys.push_back(std::move(y));
     }
+    for (const Eigen::VectorXd& y : ys) starts.push_back([&] { return y; });
+    consider_all(starts);
     if (step > 0 && !ratio_better(best_gb.first, best_gb.second, before.first, before.second)) break;
     if (best_gb.second <= 1e-12 * (best_gb.first + 1.0)) break;  // no bad edge cut: nothing beats it
     alpha = best_gb.first / best_gb.second;

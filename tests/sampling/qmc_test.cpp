@@ -133,6 +133,24 @@ TEST(Qmc, TaxaWithoutQuartetsStillGiveABinaryTree) {
   EXPECT_NO_THROW(quartets_maxcut(2, {}).validate());
 }
 
+// The starts of a cut run on several threads with their random draws taken in the one-thread order: the
+// same tree, node for node (adjacency lists equal, not only RF 0), on noisy quartets where starts disagree.
+TEST(Qmc, ThreadsGiveTheSameTree) {
+  for (uint64_t seed : {4, 5}) {
+    const test::RandomTree truth = test::random_binary_tree(300, seed);
+    Eigen::MatrixXf d = test::tree_metric_matrix(truth);
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<float> noise(0.0f, 0.1f);
+    for (Eigen::Index i = 0; i < d.rows(); ++i)
+      for (Eigen::Index j = i + 1; j < d.cols(); ++j) d(i, j) = d(j, i) = d(i, j) * (1.0f + noise(rng));
+    const std::vector<Quartet> quartets = sample_quartets(d, {.seed = seed});
+    QmcOptions one, two;
+    two.threads = 2;
+    EXPECT_EQ(quartets_maxcut(300, quartets, one).adjacency, quartets_maxcut(300, quartets, two).adjacency)
+        << "seed = " << seed;
+  }
+}
+
 TEST(Qmc, RejectsBadQuartets) {
   EXPECT_THROW(quartets_maxcut(4, {{0, 1, 2, 4, 1.0}}), ValidationError);
   EXPECT_THROW(quartets_maxcut(4, {{0, 1, 2, 2, 1.0}}), ValidationError);

@@ -37,7 +37,7 @@ struct SampleOptions {
   SamplerOptions sampler;  // dimension and draw are set from the model and `pool`
   PoolSource pool;
   FeatureOptions features;
-  int threads = 2;                                // feature extraction workers
+  int threads = 2;                                // feature extraction workers, and the C-tree's threads
   const KnownFeatures* known_features = nullptr;  // a draw found here is not extracted again
 };
 

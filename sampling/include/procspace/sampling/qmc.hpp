@@ -34,6 +34,9 @@ struct QmcOptions {
   double violation_penalty = 8.0;
   int exhaustive_below = 12;  // up to this many taxa (at most 24) every cut is tried, 2^(s-1) of them
   uint64_t seed = 1;
+  // Threads for the starts of each alpha step (the same tree for any number: their draws are taken in
+  // order, and they are compared in order).
+  int threads = 1;
 };
 
 // Binary unrooted tree on n_taxa leaves. Taxa spanned by no quartet are joined arbitrarily (still binary).
