@@ -301,16 +301,19 @@ TEST_F(ConcurrentPipeline, StagesWhoseInputsAreDoneRunAtOnceWithinTheSlots) {
   for (const StageReport& report : r) EXPECT_TRUE(report.ran) << report.name;
   EXPECT_EQ(r[5].summary, "c 1");
   // Every line is whole; c starts only after b1 and b2 are done.
-  size_t c_running = 0, b1_done = 0, b2_done = 0;
+  size_t c_running = 0, b1_done = 0, b2_done = 0, c_done = 0;
   for (size_t i = 0; i < lines_.size(); ++i) {
     if (lines_[i].rfind("[6/6] c: running", 0) == 0) c_running = i;
     if (lines_[i].rfind("[2/6] b1 done in", 0) == 0) b1_done = i;
     if (lines_[i].rfind("[3/6] b2 done in", 0) == 0) b2_done = i;
+    if (lines_[i].rfind("[6/6] c done in 00:00:00 (c 1)", 0) == 0) c_done = i;
   }
   EXPECT_GT(c_running, b1_done);
   EXPECT_GT(c_running, b2_done);
+  EXPECT_GT(c_done, c_running);
   EXPECT_EQ(lines_.size(), 12u);
-  EXPECT_EQ(lines_.back(), "[6/6] c done in 00:00:00 (c 1)");  // the last: no ETA
+  // The last line (c's, or b3's or b4's when c overtook them) has no ETA.
+  EXPECT_EQ(lines_.back().find("pipeline ETA"), std::string::npos) << lines_.back();
   // A second run keeps every stage.
   for (const StageReport& report : run_wide(pool)) EXPECT_FALSE(report.ran) << report.name;
 }
