@@ -357,7 +357,7 @@ void add_pipeline_command(CLI::App& app) {
   pipeline->add_option("--rule", pipe->rule, "sampler step (3): probability (eq. 1 draws) or energy (eq. 4)")
       ->check(CLI::IsMember({"energy", "probability"}))
       ->capture_default_str();
-  pipeline->add_option("--threads", pipe->threads, "feature extraction workers")
+  pipeline->add_option("--threads", pipe->threads, "feature extraction workers (and the C-trees' cut search)")
       ->capture_default_str()
       ->check(whole(1, kMaxThreads));
   pipeline

@@ -227,7 +227,8 @@ void add_sample(CLI::App& app) {
   sub->add_option("--max-iter", args->max_iter, "iteration cap")->check(whole(1, 1000));
   sub->add_option("--batch", args->batch, "new samples per iteration (default target / 2)")
       ->check(whole(1, kMaxSamples));
-  sub->add_option("--threads", args->threads, "feature extraction threads")->check(whole(1, kMaxThreads));
+  sub->add_option("--threads", args->threads, "feature extraction threads (and the C-trees' cut search)")
+      ->check(whole(1, kMaxThreads));
   sub->add_option("--rule", args->rule, "subsampling: probability (eq. 1 draws) or energy (eq. 4 thinning)")
       ->check(CLI::IsMember({"energy", "probability"}))
       ->capture_default_str();
