@@ -174,7 +174,7 @@ TEST_F(PostgresStudy, EightProcessesSimulatingAtOnceGiveSqlitesReport) {
   expect_same_report(reference, db, "eight");
 }
 
-TEST_F(PostgresStudy, TwoSeatsKilledMidRunResumeWithNothingLostOrDoubled) {
+TEST_F(PostgresStudy, SeatsKilledMidRunResumeWithNothingLostOrDoubled) {
   const std::string uri = fresh_pg_database("killed");
   const std::vector<int> first = in_processes(kSeats, [&](size_t i) {
     auto db = std::make_shared<StudyDb>(uri);
@@ -188,9 +188,13 @@ TEST_F(PostgresStudy, TwoSeatsKilledMidRunResumeWithNothingLostOrDoubled) {
       return int(s.participants_resumed * 10 + s.participants_added);
     };
   });
-  EXPECT_EQ(std::count(first.begin(), first.end(), -SIGKILL), 2);
-  // A killed seat's participant is free again when its connection drops, so a process still running (a slow
-  // run: under ASan) may resume it at once; the rest are left unfinished for the second run.
+  // Seats 0 and 1 die at their 30th event. Under a slow run (ASan) the other seats may have claimed every
+  // participant before one of them wrote 30 events; it then finishes normally, so 1 or 2 seats die.
+  const int killed = static_cast<int>(std::count(first.begin(), first.end(), -SIGKILL));
+  EXPECT_GE(killed, 1);
+  EXPECT_LE(killed, 2);
+  // A killed seat's participant is free again when its connection drops, so a process still running may
+  // resume it at once; the rest are left unfinished for the second run.
   int resumed_early = 0;
   for (const int r : first)
     if (r >= 0) resumed_early += r / 10;
@@ -198,7 +202,7 @@ TEST_F(PostgresStudy, TwoSeatsKilledMidRunResumeWithNothingLostOrDoubled) {
     const StudyDb db(uri, DbAccess::kReadOnly);
     int unfinished = 0;
     for (const ParticipantRow& p : db.participants()) unfinished += p.finished_ms < 0;
-    EXPECT_EQ(unfinished + resumed_early, 2);
+    EXPECT_EQ(unfinished + resumed_early, killed);
   }
   wait_until_no_seat_is_held(uri);
   const std::vector<int> resumed = in_processes(2, [&](size_t) {
@@ -209,8 +213,8 @@ TEST_F(PostgresStudy, TwoSeatsKilledMidRunResumeWithNothingLostOrDoubled) {
       return int(s.participants_resumed * 10 + s.participants_added);
     };
   });
-  EXPECT_EQ(resumed[0] + resumed[1] + 10 * resumed_early, 20)
-      << "the two killed participants resumed once each, none added";
+  EXPECT_EQ(resumed[0] + resumed[1] + 10 * resumed_early, 10 * killed)
+      << "the killed participants resumed once each, none added";
   const StudyDb reference(reference_, DbAccess::kReadOnly), db(uri, DbAccess::kReadOnly);
   check_rows(db, db.study());
   EXPECT_EQ(event_keys(db), event_keys(reference));
