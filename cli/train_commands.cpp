@@ -330,11 +330,20 @@ CSearchResult read_c_search(const std::string& path) {
         fmt::format("{} is no procspace c search (format procspace-c-search, version 1)", path));
   CSearchResult r;
   r.best_c = json_field<double>(j, "c", path);
-  for (const nlohmann::json& s : j.at("steps"))
-    r.steps.push_back({json_field<double>(s, "c", path), json_field<double>(s, "objective", path),
-                       json_field<double>(s, "param_mse", path), json_field<double>(s, "feature_mse", path)});
-  if (!std::isfinite(r.best_c) || r.best_c < 0.0 || r.steps.empty())
-    throw FormatError(fmt::format("{}: no finite c >= 0 chosen, or no steps", path));
+  if (!std::isfinite(r.best_c) || r.best_c < 0.0)
+    throw FormatError(fmt::format("{}: field 'c' is {}, not a finite c >= 0", path, r.best_c));
+  const auto steps = json_field<std::vector<nlohmann::json>>(j, "steps", path);
+  if (steps.empty()) throw FormatError(fmt::format("{}: field 'steps' is empty", path));
+  for (size_t k = 0; k < steps.size(); ++k) {
+    const std::string where = fmt::format("{} steps[{}]", path, k);
+    CSearchStep step{
+        json_field<double>(steps[k], "c", where), json_field<double>(steps[k], "objective", where),
+        json_field<double>(steps[k], "param_mse", where), json_field<double>(steps[k], "feature_mse", where)};
+    if (!std::isfinite(step.c) || !std::isfinite(step.objective) || !std::isfinite(step.param_mse) ||
+        !std::isfinite(step.feature_mse))
+      throw FormatError(fmt::format("{}: a value is not finite", where));
+    r.steps.push_back(step);
+  }
   return r;
 }
 

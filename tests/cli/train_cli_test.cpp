@@ -252,4 +252,27 @@ TEST_F(TrainCli, GridRejectsABadDirectionNamingIt) {
   EXPECT_FALSE(fs::exists(dir_ / "bad.png"));
 }
 
+// cv --c-from reads the pipeline's c-search.json; a damaged one is refused, naming what is wrong.
+TEST_F(TrainCli, CvRefusesADamagedCSearchNamingTheField) {
+  ASSERT_EQ(first_.code, 0) << first_.output;
+  const std::string head = R"({"format": "procspace-c-search", "version": 1, )";
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {head + R"("c": -1, "steps": [{"c": 1, "objective": 1, "param_mse": 1, "feature_mse": 1}]})",
+       "'c' is -1"},
+      {head + R"("c": 1})", "steps"},
+      {head + R"("c": 1, "steps": []})", "'steps' is empty"},
+      {head + R"("c": 1, "steps": [{"c": 1, "objective": "x", "param_mse": 1, "feature_mse": 1}]})",
+       "steps[0]"},
+      {R"({"format": "procspace-bundle", "version": 1, "c": 1, "steps": []})", "no procspace c search"}};
+  for (const auto& [text, message] : cases) {
+    const fs::path file = dir_ / "bad-c-search.json";
+    { std::ofstream(file) << text; }
+    const RunResult r = run_procspace("cv " + (run_dir() / "dataset").string() + " --folds 2 --c-from " +
+                                      file.string() + " --json " + (dir_ / "bad-cv.json").string());
+    EXPECT_NE(r.code, 0) << text;
+    EXPECT_NE(r.output.find(message), std::string::npos) << text << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "bad-cv.json")) << text;
+  }
+}
+
 }  // namespace
